@@ -1,0 +1,252 @@
+"""The planar two-leg hip: parameter records and the muscle-path geometry.
+
+Coordinates
+-----------
+Each leg has its own planar frame with the hip hinge at the origin, ``x``
+pointing forward and ``y`` up. The thigh is a rigid pendulum; its angle ``q``
+is zero when it hangs straight down and positive for hip flexion (the knee
+moves forward). A point fixed to the thigh is given in thigh coordinates
+``(u, v)``: ``u`` forward of the thigh's long axis, ``v`` down along it, so at
+``q = 0`` it sits at world ``(u, -v)``.
+
+Every muscle is a straight line from an *origin* fixed in the world (a pelvis
+point for the Quadriceps and Biceps, a world anchor for the external muscles)
+to an *insertion* on the thigh. Its length is the distance between the two,
+and its force ``F >= 0`` pulls them together, which applies the hip torque
+``F * moment_arm(q)`` with ``moment_arm = -d(length)/dq`` (virtual work).
+
+The geometry functions are written with arithmetic operators only, so the same
+code serves a scalar right-hand side (fast) and vectorised post-processing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields, replace
+
+import numpy as np
+
+from . import _validate as check
+
+#: The leg muscles of one leg, in the thesis's order.
+LEG_MUSCLES = ("Q", "B")
+#: The external muscles of one leg (used only as stimuli and perturbations).
+EXTERNAL_MUSCLES = ("E1", "E2")
+#: Leg sides, right first as in the thesis's channel order.
+SIDES = ("R", "L")
+
+
+def _path(ox, oy, u, v, cos_q, sin_q):
+    """Length and d(length)/dq of the line from world ``(ox, oy)`` to thigh ``(u, v)``."""
+    ex = u * cos_q + v * sin_q - ox
+    ey = u * sin_q - v * cos_q - oy
+    length = (ex * ex + ey * ey) ** 0.5
+    # d(insertion)/dq = (-u sin q + v cos q, u cos q + v sin q)
+    dlength = (ex * (v * cos_q - u * sin_q) + ey * (u * cos_q + v * sin_q)) / length
+    return length, dlength
+
+
+def insertion_position(insertion, q):
+    """World position of a thigh point at hip angle ``q``.
+
+    Parameters
+    ----------
+    insertion : (float, float)
+        Thigh coordinates ``(u, v)`` of the point in metres.
+    q : float or array_like
+        Hip angle in radians.
+
+    Returns
+    -------
+    x, y : float or ndarray
+        World coordinates in metres.
+    """
+    u, v = insertion
+    c, s = np.cos(q), np.sin(q)
+    return u * c + v * s, u * s - v * c
+
+
+def path_length(origin, insertion, q):
+    """Length of a straight-line muscle path, in metres.
+
+    Parameters
+    ----------
+    origin : (float, float)
+        World point (relative to the hip) where the muscle starts.
+    insertion : (float, float)
+        Thigh point ``(u, v)`` where it ends.
+    q : float or array_like
+        Hip angle in radians.
+    """
+    q = np.asarray(q, dtype=float)
+    return _path(*origin, *insertion, np.cos(q), np.sin(q))[0]
+
+
+def lengthening_speed(origin, insertion, q, dq):
+    """Rate of change of the path length, in m/s (positive when lengthening).
+
+    Parameters
+    ----------
+    origin, insertion : (float, float)
+        As for :func:`path_length`.
+    q, dq : float or array_like
+        Hip angle (rad) and angular velocity (rad/s).
+    """
+    q = np.asarray(q, dtype=float)
+    return _path(*origin, *insertion, np.cos(q), np.sin(q))[1] * np.asarray(dq, dtype=float)
+
+
+def moment_arm(origin, insertion, q):
+    """Moment arm ``-d(length)/dq`` in metres.
+
+    Positive when the muscle's pull flexes the hip (raises ``q``), so a force
+    ``F`` applies the hip torque ``F * moment_arm``.
+    """
+    q = np.asarray(q, dtype=float)
+    return -_path(*origin, *insertion, np.cos(q), np.sin(q))[1]
+
+
+@dataclass(frozen=True)
+class LegParams:
+    """Mechanical parameters of one leg (an immutable, validated record).
+
+    The defaults give the thesis's magnitudes: leg-muscle lengths of 35 cm,
+    and a 0.5 s twitch of activation 2 (a Hill force of 6 N isometric, 2 to 3 N
+    while shortening, on an 8 cm moment arm)
+    moving them by about 1.1 cm; the leg swings at 1 Hz and its oscillation
+    falls below 1 mrad within about 8 s.
+
+    Parameters
+    ----------
+    mass : float
+        Thigh mass in kg.
+    length : float
+        Thigh length in m (used for the default inertia and for drawing).
+    com_distance : float
+        Distance from hip to the thigh's centre of mass in m.
+    inertia : float or None
+        Moment of inertia about the hip in kg m^2; ``None`` means a uniform
+        rod, ``mass * length**2 / 3``.
+    damping : float
+        Viscous joint damping in N m s/rad.
+    quadriceps_origin, biceps_origin : (float, float)
+        Pelvis points (world, relative to the hip) in m. The Quadriceps lies in
+        front of the hip (a flexor here), the Biceps femoris behind it.
+    quadriceps_insertion, biceps_insertion : (float, float)
+        Thigh points ``(u, v)`` in m.
+    ext1_anchor, ext2_anchor : (float, float)
+        World anchors of the external muscles. Ext1 is in front and pulls the
+        thigh forward (stretching the Biceps); Ext2 is behind and pulls it back
+        (stretching the Quadriceps).
+    ext1_insertion, ext2_insertion : (float, float)
+        Thigh points of the external muscles.
+    """
+
+    mass: float = 1.2
+    length: float = 0.4
+    com_distance: float = 0.2
+    inertia: float | None = None
+    damping: float = 0.03
+    quadriceps_origin: tuple = (0.08, 0.10)
+    quadriceps_insertion: tuple = (0.08, 0.25)
+    biceps_origin: tuple = (-0.08, 0.10)
+    biceps_insertion: tuple = (-0.08, 0.25)
+    ext1_anchor: tuple = (0.45, -0.30)
+    ext1_insertion: tuple = (0.0, 0.30)
+    ext2_anchor: tuple = (-0.45, -0.30)
+    ext2_insertion: tuple = (0.0, 0.30)
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        set_(self, "mass", check.positive("mass", self.mass))
+        set_(self, "length", check.positive("length", self.length))
+        set_(self, "com_distance", check.non_negative("com_distance", self.com_distance))
+        if self.inertia is not None:
+            set_(self, "inertia", check.positive("inertia", self.inertia))
+        set_(self, "damping", check.non_negative("damping", self.damping))
+        if self.hip_inertia < self.mass * self.com_distance**2:
+            raise ValueError(
+                f"inertia {self.hip_inertia:.4g} kg m^2 is below mass * com_distance^2 = "
+                f"{self.mass * self.com_distance**2:.4g} (parallel-axis theorem)"
+            )
+        for f in fields(self):
+            if f.name.endswith(("_origin", "_insertion", "_anchor")):
+                set_(self, f.name, check.point(f.name, getattr(self, f.name)))
+        for name in self.muscle_names():
+            origin, insertion = self.attachments(name)
+            if path_length(origin, insertion, 0.0) < 1e-6:
+                raise ValueError(f"{name}: origin and insertion coincide at the hanging posture")
+        rq = float(moment_arm(self.quadriceps_origin, self.quadriceps_insertion, 0.0))
+        rb = float(moment_arm(self.biceps_origin, self.biceps_insertion, 0.0))
+        if not rq * rb < 0.0:
+            raise ValueError(
+                "quadriceps_origin/biceps_origin: the Quadriceps and Biceps must lie on "
+                f"opposite sides of the hip (moment arms {rq:.4g} m and {rb:.4g} m at q = 0)"
+            )
+
+    @staticmethod
+    def muscle_names():
+        """Names of this leg's muscles, leg muscles first."""
+        return LEG_MUSCLES + EXTERNAL_MUSCLES
+
+    def attachments(self, muscle):
+        """``(origin, insertion)`` of muscle ``"Q"``, ``"B"``, ``"E1"`` or ``"E2"``."""
+        table = {
+            "Q": (self.quadriceps_origin, self.quadriceps_insertion),
+            "B": (self.biceps_origin, self.biceps_insertion),
+            "E1": (self.ext1_anchor, self.ext1_insertion),
+            "E2": (self.ext2_anchor, self.ext2_insertion),
+        }
+        try:
+            return table[muscle]
+        except KeyError:
+            raise ValueError(
+                f"muscle must be one of {list(table)}, got {muscle!r}"
+            ) from None
+
+    @property
+    def hip_inertia(self):
+        """Moment of inertia about the hip in kg m^2 (``inertia``, or the uniform rod's)."""
+        # resolved here, not stored, so dataclasses.replace(leg, mass=...) stays consistent
+        return self.mass * self.length**2 / 3.0 if self.inertia is None else self.inertia
+
+    @property
+    def gravity_stiffness_per_g(self):
+        """``mass * com_distance``: the gravity torque is ``g`` times this times ``sin q``."""
+        return self.mass * self.com_distance
+
+
+@dataclass(frozen=True)
+class BodyParams:
+    """The whole hip: two legs on a fixed pelvis, under gravity.
+
+    Parameters
+    ----------
+    right, left : LegParams
+        The legs. They share no joint, so they interact only through the
+        learner's view of the signals, as in the thesis's reduced model.
+    gravity : float
+        Gravitational acceleration in m/s^2 (0 is allowed, for tests).
+    """
+
+    right: LegParams = field(default_factory=LegParams)
+    left: LegParams = field(default_factory=LegParams)
+    gravity: float = 9.81
+
+    def __post_init__(self):
+        for side in ("right", "left"):
+            if not isinstance(getattr(self, side), LegParams):
+                raise ValueError(f"{side} must be a LegParams, got {getattr(self, side)!r}")
+        object.__setattr__(self, "gravity", check.non_negative("gravity", self.gravity))
+
+    def leg(self, side):
+        """The :class:`LegParams` of side ``"R"`` or ``"L"``."""
+        if side == "R":
+            return self.right
+        if side == "L":
+            return self.left
+        raise ValueError(f"side must be 'R' or 'L', got {side!r}")
+
+    def small_angle_frequency(self, side="R"):
+        """Angular frequency ``sqrt(m g c / I)`` (rad/s) of a leg with no muscle forces."""
+        leg = self.leg(side)
+        return float(np.sqrt(self.gravity * leg.gravity_stiffness_per_g / leg.hip_inertia))

@@ -1,0 +1,31 @@
+"""Muscle models: the two-element Hill muscle and the ECCEROBOT actuator."""
+
+from .eccerobot import EccerobotMuscle, EccerobotParams
+from .hill import HillMuscle, HillParams
+
+#: Muscle-model names accepted by :func:`muscle_params`.
+MUSCLE_MODELS = {"hill": HillParams, "eccerobot": EccerobotParams}
+
+
+def muscle_params(name, **overrides):
+    """Parameter record of the muscle model ``name`` ("hill" or "eccerobot").
+
+    Parameters
+    ----------
+    name : str
+        Model name.
+    **overrides
+        Fields to change from the defaults.
+    """
+    try:
+        cls = MUSCLE_MODELS[name]
+    except KeyError:
+        raise ValueError(f"muscle must be one of {sorted(MUSCLE_MODELS)}, got {name!r}") from None
+    known = set(cls.__dataclass_fields__)
+    unknown = sorted(set(overrides) - known)
+    if unknown:
+        raise ValueError(f"{name} muscle has no parameter {unknown[0]!r}; known: {', '.join(sorted(known))}")
+    return cls(**overrides)
+
+
+__all__ = ["EccerobotMuscle", "EccerobotParams", "HillMuscle", "HillParams", "MUSCLE_MODELS", "muscle_params"]

@@ -1,0 +1,219 @@
+"""The ECCEROBOT actuator: DC motor, gearbox, kiteline and shock cord (eqs 2-5).
+
+A DC motor drives a gearbox whose output spool (radius ``r``) winds a
+kiteline; the line runs in series with an elastic shock cord to the
+attachment point. Winding the spool by an angle ``phi`` shortens the free
+length of line plus cord by ``r * phi``. With ``l`` the muscle's path length
+and ``L0`` the free length at ``phi = 0``, the cord's stretch is
+``Delta = l - L0 + r phi`` and its force (eq. 2)
+
+    F = K Delta + D dDelta/dt   if Delta > 0 and that is positive, else 0,
+
+so the actuator pulls only and goes slack when the line is longer than the
+path.
+
+Motor and gearbox (eqs 3-5). With spool speed ``w`` (motor speed ``N w``)
+and motor current ``i``, the motor load torque is
+``tau_LM = K_T i - J_M N dw/dt - mu_M N w - tau_CM sgn(w)`` and the spool
+torque ``tau_LG = N eta tau_LM - tau_CG sgn(w) - mu_G w - J_G dw/dt``, which
+balances the line: ``tau_LG = r F``. Solving for ``dw/dt``:
+
+    (J_G + eta N^2 J_M) dw/dt = N eta (K_T i - mu_M N w - tau_CM sgn w)
+                                - mu_G w - tau_CG sgn w - r F.
+
+Not back-drivable. A gearbox this lossy (eta < 0.1) does not let the load
+drive the motor: following the ECCEROBOT simulator, the efficiency is ``eta``
+when the motor drives the load and ``1/eta`` when the load drives the motor,
+switched smoothly on the sign of the motor's mechanical power. Back-driven,
+the motor's friction and inertia appear ``1/eta^2`` (about 108) times larger at
+the spool: with zero current, the holding friction is about 1 N m at the
+spool, some 200 N of line force, so an external pull does not unwind it.
+Coulomb friction uses the smooth sign ``x / sqrt(x^2 + eps^2)``.
+
+Input mapping. The activation is the motor current command:
+``i = amps_per_activation * alpha`` (a current-controlled drive; the
+electrical time constant, well under a millisecond, is not modelled).
+Negative activations drive the motor backwards (active extension).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .. import _validate as check
+
+
+@dataclass(frozen=True)
+class EccerobotParams:
+    """Parameters of the ECCEROBOT actuator. Defaults: the thesis's Table 4.1.
+
+    Parameters
+    ----------
+    K : float
+        Shock-cord stiffness in N/m.
+    D : float
+        Shock-cord damping in N s/m.
+    r : float
+        Spool (motor shaft) radius in m.
+    N : float
+        Gearbox ratio.
+    eta : float
+        Gearbox efficiency when the motor drives, in (0, 1].
+    tau_CG, mu_G, J_G : float
+        Gearbox Coulomb torque (N m), viscous friction (N m s/rad) and
+        inertia (kg m^2).
+    K_T : float
+        Motor torque constant in N m/A.
+    J_M, mu_M, tau_CM : float
+        Motor inertia (kg m^2), viscous friction (N m s/rad) and Coulomb
+        torque (N m).
+    amps_per_activation : float
+        Current per unit of activation, in A.
+    pretension : float
+        Cord force in N with the legs hanging straight down and the motor at
+        ``phi = 0``; a small positive value keeps the line taut at rest.
+    friction_smoothing : float
+        ``eps`` of the smooth sign in the Coulomb terms, in rad/s of spool speed.
+    power_smoothing : float
+        Width in W of the smooth switch between driving and driven efficiency.
+    driven_efficiency : float or None
+        Gearbox efficiency when the load drives the motor; ``None`` means
+        ``1/eta`` (not back-drivable). Setting it to ``eta`` gives a
+        back-drivable gearbox, for comparison.
+    """
+
+    K: float = 10000.0
+    D: float = 500.0
+    r: float = 0.005
+    N: float = 100.0
+    eta: float = 0.09618
+    tau_CG: float = 0.001
+    mu_G: float = 0.001
+    J_G: float = 2e-8
+    K_T: float = 7.99e-3
+    J_M: float = 1e-6
+    mu_M: float = 0.001
+    tau_CM: float = 0.001
+    amps_per_activation: float = 1.0
+    pretension: float = 0.5
+    friction_smoothing: float = 0.001
+    power_smoothing: float = 1e-5
+    driven_efficiency: float | None = None
+
+    #: Name used in metadata and by :func:`reflexlite.muscles.muscle_params`.
+    name = "eccerobot"
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        for f in ("K", "r", "N", "K_T", "amps_per_activation",
+                  "friction_smoothing", "power_smoothing"):
+            set_(self, f, check.positive(f, getattr(self, f)))
+        for f in ("D", "tau_CG", "mu_G", "J_G", "J_M", "mu_M", "tau_CM", "pretension"):
+            set_(self, f, check.non_negative(f, getattr(self, f)))
+        set_(self, "eta", check.in_range("eta", self.eta, 0.0, 1.0, low_open=True))
+        if self.driven_efficiency is not None:
+            set_(self, "driven_efficiency", check.positive("driven_efficiency", self.driven_efficiency))
+        if self.J_G + self.eta * self.N**2 * self.J_M <= 0.0:
+            raise ValueError("J_G, J_M: the drive train needs a positive inertia")
+
+
+def smooth_sign(x, eps):
+    """``x / sqrt(x^2 + eps^2)``: a sign function smoothed over ``|x| < eps``."""
+    return x / (x * x + eps * eps) ** 0.5
+
+
+def cord_force(stretch, stretch_rate, params):
+    """Shock-cord tension ``F`` in N (eq. 2 with ``F >= 0``, slack when ``stretch <= 0``).
+
+    Parameters
+    ----------
+    stretch : float or ndarray
+        Cord extension ``Delta = l - L0 + r phi`` in m.
+    stretch_rate : float or ndarray
+        Its time derivative in m/s.
+    params : EccerobotParams
+    """
+    f = params.K * stretch + params.D * stretch_rate
+    # taut only if stretched and the damper does not push; (x > 0) works for
+    # floats and arrays alike
+    return f * ((f > 0.0) * (stretch > 0.0))
+
+
+def efficiency(current, spool_speed, params):
+    """Effective gearbox efficiency: ``eta`` driving, ``driven_efficiency`` driven, switched smoothly.
+
+    The switch follows the sign of the motor's mechanical power, estimated
+    from its electromagnetic torque less friction (not inertia, which would
+    make the relation implicit).
+    """
+    p = params
+    w = spool_speed
+    torque = p.K_T * current - p.mu_M * p.N * w - p.tau_CM * smooth_sign(w, p.friction_smoothing)
+    power = torque * p.N * w
+    drive = 0.5 + 0.5 * smooth_sign(power, p.power_smoothing)
+    # resolved here, not stored, so dataclasses.replace(params, eta=...) stays consistent
+    driven = 1.0 / p.eta if p.driven_efficiency is None else p.driven_efficiency
+    return drive * p.eta + (1.0 - drive) * driven
+
+
+def spool_acceleration(activation, spool_speed, force, params):
+    """``dw/dt`` of the spool in rad/s^2, from eqs 3-5 with the line force ``force``.
+
+    Parameters
+    ----------
+    activation : float or ndarray
+        Motor command (any sign).
+    spool_speed : float or ndarray
+        Spool angular velocity ``w`` in rad/s (positive winds the line in).
+    force : float or ndarray
+        Line tension in N.
+    params : EccerobotParams
+    """
+    p = params
+    i = p.amps_per_activation * activation
+    w = spool_speed
+    sgn = smooth_sign(w, p.friction_smoothing)
+    eta = efficiency(i, w, p)
+    motor_torque = p.K_T * i - p.mu_M * p.N * w - p.tau_CM * sgn
+    drive = p.N * eta * motor_torque - p.mu_G * w - p.tau_CG * sgn - p.r * force
+    return drive / (p.J_G + eta * p.N * p.N * p.J_M)
+
+
+class EccerobotMuscle:
+    """An ECCEROBOT actuator bound to one path.
+
+    State: spool angle ``phi`` (rad, positive winds the line in) and spool
+    speed ``w`` (rad/s), stored at ``y[offset]`` and ``y[offset + 1]``.
+
+    Parameters
+    ----------
+    params : EccerobotParams
+    free_length : float
+        Free length ``L0`` of line plus cord at ``phi = 0``, in m.
+    """
+
+    n_states = 2
+
+    def __init__(self, params, free_length):
+        self.params = params
+        self.free_length = float(free_length)
+
+    def initial_state(self):
+        """Spool at ``phi = 0``, at rest."""
+        return (0.0, 0.0)
+
+    def force(self, activation, length, speed, y, offset):
+        """Cord tension in N from the path length and the spool state."""
+        p = self.params
+        stretch = length - self.free_length + p.r * y[offset]
+        return cord_force(stretch, speed + p.r * y[offset + 1], p)
+
+    def derivatives(self, activation, force, y, offset, dy):
+        """Write ``dphi/dt`` and ``dw/dt`` into ``dy``."""
+        w = y[offset + 1]
+        dy[offset] = w
+        dy[offset + 1] = spool_acceleration(activation, w, force, self.params)
+
+    def elastic_energy(self, length):
+        """Not tracked for the actuator (its drive train is lossy): 0."""
+        return 0.0 * length

@@ -1,0 +1,176 @@
+"""The two-element Hill muscle of the thesis (its eq. 1).
+
+``F = F_CE + F_PE`` with a contractile element ``F_CE`` and a parallel
+passive spring ``F_PE = K_PE (l - l0)``. The PDF extraction garbled the
+contractile term to "alpha / (1 + C.2m)"; we read it as
+
+    F_CE = g alpha / (1 + C v^2),
+
+with ``v`` the muscle's lengthening speed and ``g`` a force gain (N per unit
+of activation; the thesis's formula has ``g = 1`` in its simulator's units): defined for both signs of ``v``,
+bounded by ``alpha``, never negative, and equal to the isometric force at
+``v = 0``. The hyperbolic reading ``alpha / (1 + C v_s)`` (``v_s`` the
+shortening speed, Hill's classical form) is available as
+``force_velocity="hyperbolic"``; its denominator vanishes for lengthening at
+``1/C``, so it is floored at ``1/eccentric_max`` (force at most
+``eccentric_max * alpha``, never a sign flip).
+
+Units. The thesis's parameter table gives ``C = 10^6`` but no unit. With ``v``
+in m/s that halves the force at 1 mm/s and freezes every twitch. We read it
+as ``v`` measured as the length change per 20 Hz sample (0.05 s), the rate the
+thesis records and plots at, which gives ``C = 10^6 * 0.05^2 = 2500 s^2/m^2``
+in SI units: the force halves at 2 cm/s, the speed of a twitch. The gain
+``g = 3 N`` makes the isometric force of the thesis's twitch (activation 2)
+6 N, and the force while the muscle shortens 2 to 3 N, the few newtons of
+the thesis's Figure 6.
+
+All functions use operators and ``abs`` only, so they take floats (fast, for
+the ODE right-hand side) and arrays alike.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .. import _validate as check
+
+#: Table 4.1's C with v as the length change per 20 Hz sample, in s^2/m^2.
+THESIS_DAMPING_SI = 1e6 * 0.05**2
+
+
+def _relu(x):
+    # max(x, 0) written so it works for floats and arrays alike
+    return 0.5 * (x + abs(x))
+
+
+@dataclass(frozen=True)
+class HillParams:
+    """Parameters of the two-element Hill muscle.
+
+    Parameters
+    ----------
+    k_pe : float
+        Passive stiffness ``K_PE`` in N/m (Table 4.1: 1).
+    force_gain : float
+        Isometric force per unit of activation, ``g``, in N.
+    damping : float
+        Force-velocity constant ``C``: s^2/m^2 for the quadratic reading, s/m
+        for the hyperbolic one. Default: Table 4.1's ``10^6`` converted as
+        explained in the module docstring (2500 s^2/m^2).
+    rest_fraction : float
+        Passive rest length ``l0`` as a fraction of the muscle's length with
+        the leg hanging straight down. Below 1, the passive spring is always a
+        little stretched, so the muscle never goes slack.
+    force_velocity : {"quadratic", "hyperbolic"}
+        Reading of the garbled contractile-element formula.
+    eccentric_max : float
+        Hyperbolic reading only: cap on ``F_CE / alpha`` while lengthening.
+    """
+
+    k_pe: float = 1.0
+    force_gain: float = 3.0
+    damping: float = THESIS_DAMPING_SI
+    rest_fraction: float = 0.8
+    force_velocity: str = "quadratic"
+    eccentric_max: float = 1.8
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        set_(self, "k_pe", check.non_negative("k_pe", self.k_pe))
+        set_(self, "force_gain", check.positive("force_gain", self.force_gain))
+        set_(self, "damping", check.non_negative("damping", self.damping))
+        set_(self, "rest_fraction", check.positive("rest_fraction", self.rest_fraction))
+        check.choice("force_velocity", self.force_velocity, {"quadratic", "hyperbolic"})
+        set_(self, "eccentric_max", check.in_range("eccentric_max", self.eccentric_max, 1.0, 1e6))
+
+    #: Name used in metadata and by :func:`reflexlite.muscles.muscle_params`.
+    name = "hill"
+
+
+def contractile_force(activation, speed, params):
+    """Contractile-element force ``F_CE`` in N.
+
+    Parameters
+    ----------
+    activation : float or ndarray
+        Motor activation ``alpha``; negative values count as 0 (a Hill
+        muscle cannot push).
+    speed : float or ndarray
+        Lengthening speed ``dl/dt`` in m/s.
+    params : HillParams
+
+    Returns
+    -------
+    float or ndarray
+        ``F_CE >= 0``, at most ``g alpha`` (quadratic) or
+        ``eccentric_max g alpha`` (hyperbolic).
+    """
+    a = params.force_gain * _relu(activation)
+    c = params.damping
+    if params.force_velocity == "quadratic":
+        return a / (1.0 + c * speed * speed)
+    # Hyperbolic: 1 + C * shortening speed, floored so lengthening cannot
+    # drive the denominator to zero or below.
+    floor = 1.0 / params.eccentric_max
+    d = 1.0 - c * speed - floor
+    return a / (floor + _relu(d))
+
+
+def passive_force(length, rest_length, params):
+    """Passive-element force ``F_PE = K_PE (l - l0)`` in N (negative below ``l0``)."""
+    return params.k_pe * (length - rest_length)
+
+
+def hill_force(activation, length, speed, rest_length, params):
+    """Total tension ``max(F_CE + F_PE, 0)`` in N at the attachment points.
+
+    Parameters
+    ----------
+    activation : float or ndarray
+        Motor activation.
+    length : float or ndarray
+        Muscle (path) length in m.
+    speed : float or ndarray
+        Lengthening speed in m/s.
+    rest_length : float
+        Passive rest length ``l0`` in m.
+    params : HillParams
+    """
+    total = contractile_force(activation, speed, params) + passive_force(length, rest_length, params)
+    return _relu(total)
+
+
+class HillMuscle:
+    """A Hill muscle bound to one path: its parameters and passive rest length.
+
+    The simulator's right-hand side calls :meth:`force`; a Hill muscle has no
+    state of its own.
+
+    Parameters
+    ----------
+    params : HillParams
+    rest_length : float
+        Passive rest length ``l0`` in m.
+    """
+
+    n_states = 0
+
+    def __init__(self, params, rest_length):
+        self.params = params
+        self.rest_length = float(rest_length)
+
+    def initial_state(self):
+        """The muscle's own state at rest (none)."""
+        return ()
+
+    def force(self, activation, length, speed, y, offset):
+        """Tension in N (``y`` and ``offset`` unused: no internal state)."""
+        return hill_force(activation, length, speed, self.rest_length, self.params)
+
+    def derivatives(self, activation, force, y, offset, dy):
+        """No internal state: nothing to write into ``dy``."""
+
+    def elastic_energy(self, length):
+        """Energy stored in the passive spring, ``K_PE (l - l0)^2 / 2`` while stretched."""
+        stretch = _relu(length - self.rest_length)
+        return 0.5 * self.params.k_pe * stretch * stretch

@@ -1,0 +1,155 @@
+"""Piecewise-constant activation schedules for the eight muscles of the hip.
+
+A :class:`Schedule` says which activation every muscle has on each interval
+``[breaks[k], breaks[k+1])``. The simulator restarts the ODE solver at every
+break, so the right-hand side never sees a discontinuous input.
+
+Actuator names: ``RQ, RB, LQ, LB`` are the leg muscles (Quadriceps and Biceps
+femoris of the right and left leg); ``RE1, RE2, LE1, LE2`` are the external
+muscles Ext1 (in front, pulls the thigh forward, stretches the Biceps) and
+Ext2 (behind, pulls it back, stretches the Quadriceps).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _validate as check
+from .body import EXTERNAL_MUSCLES, LEG_MUSCLES, SIDES
+
+#: The four leg muscles, in the thesis's motor order.
+LEG_ACTUATORS = tuple(s + m for s in SIDES for m in LEG_MUSCLES)
+#: The four external muscles.
+EXTERNAL_ACTUATORS = tuple(s + m for s in SIDES for m in EXTERNAL_MUSCLES)
+#: All eight muscles, in the column order of :attr:`Schedule.levels`.
+ACTUATORS = LEG_ACTUATORS + EXTERNAL_ACTUATORS
+
+
+def _actuator_index(name):
+    try:
+        return ACTUATORS.index(name)
+    except ValueError:
+        raise ValueError(f"unknown muscle {name!r}; known muscles: {', '.join(ACTUATORS)}") from None
+
+
+@dataclass(frozen=True, eq=False)
+class Schedule:
+    """Piecewise-constant activations of all eight muscles.
+
+    Parameters
+    ----------
+    breaks : array_like, shape (K + 1,)
+        Interval boundaries in seconds: ``breaks[0] == 0``, strictly increasing.
+    levels : array_like, shape (K, 8)
+        ``levels[k]`` holds on ``[breaks[k], breaks[k+1])``; columns follow
+        :data:`ACTUATORS`.
+
+    See Also
+    --------
+    Schedule.from_segments : build one from ``(duration, {muscle: level})`` pairs.
+    """
+
+    breaks: np.ndarray
+    levels: np.ndarray
+
+    def __post_init__(self):
+        breaks = check.finite_array("breaks", self.breaks, ndim=1).copy()
+        levels = check.finite_array("levels", self.levels, ndim=2).copy()
+        if breaks.size < 2:
+            raise ValueError(f"breaks needs at least two boundaries, got {breaks.size}")
+        if breaks[0] != 0.0:
+            raise ValueError(f"breaks must start at 0, got breaks[0] = {breaks[0]}")
+        steps = np.diff(breaks)
+        if np.any(steps <= 0):
+            k = int(np.argmax(steps <= 0))
+            raise ValueError(
+                f"breaks must be strictly increasing (every duration positive): "
+                f"breaks[{k + 1}] = {breaks[k + 1]} <= breaks[{k}] = {breaks[k]}"
+            )
+        if levels.shape != (breaks.size - 1, len(ACTUATORS)):
+            raise ValueError(
+                f"levels must have shape ({breaks.size - 1}, {len(ACTUATORS)}) "
+                f"(one row per interval, one column per muscle), got {levels.shape}"
+            )
+        breaks.setflags(write=False)
+        levels.setflags(write=False)
+        object.__setattr__(self, "breaks", breaks)
+        object.__setattr__(self, "levels", levels)
+
+    @classmethod
+    def from_segments(cls, segments):
+        """Build a schedule from consecutive ``(duration, {muscle: level})`` pairs.
+
+        Muscles not named in a segment are relaxed (activation 0).
+
+        Examples
+        --------
+        >>> s = Schedule.from_segments([(1.0, {}), (0.5, {"RQ": 2.0}), (5.0, {})])
+        >>> float(s.duration)
+        6.5
+        """
+        segments = list(segments)
+        if not segments:
+            raise ValueError("segments must contain at least one (duration, levels) pair")
+        durations = []
+        levels = np.zeros((len(segments), len(ACTUATORS)))
+        for k, seg in enumerate(segments):
+            try:
+                duration, mapping = seg
+            except (TypeError, ValueError):
+                raise ValueError(f"segments[{k}] must be a (duration, levels) pair, got {seg!r}") from None
+            durations.append(check.positive(f"segments[{k}] duration", duration))
+            for name, value in dict(mapping).items():
+                levels[k, _actuator_index(name)] = check.finite(f"segments[{k}] level of {name}", value)
+        return cls(np.concatenate([[0.0], np.cumsum(durations)]), levels)
+
+    @classmethod
+    def constant(cls, duration, levels=None):
+        """One interval of ``duration`` seconds with fixed ``{muscle: level}``."""
+        return cls.from_segments([(duration, levels or {})])
+
+    @property
+    def duration(self):
+        """Total length of the schedule in seconds."""
+        return float(self.breaks[-1])
+
+    def column(self, name):
+        """Levels of one muscle, shape (K,)."""
+        return self.levels[:, _actuator_index(name)]
+
+    def level_at(self, t):
+        """Activations of all muscles at time(s) ``t`` (right-continuous).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times in ``[0, duration]``; ``duration`` itself gets the last level.
+
+        Returns
+        -------
+        ndarray, shape (8,) or (len(t), 8)
+        """
+        t = np.asarray(t, dtype=float)
+        if np.any(~np.isfinite(t)) or np.any(t < 0) or np.any(t > self.duration):
+            raise ValueError(f"t must lie in [0, {self.duration}], got {t}")
+        k = np.searchsorted(self.breaks, t, side="right") - 1
+        return self.levels[np.minimum(k, len(self.levels) - 1)]
+
+    def then(self, other):
+        """This schedule followed by ``other``."""
+        if not isinstance(other, Schedule):
+            raise ValueError(f"other must be a Schedule, got {type(other).__name__}")
+        breaks = np.concatenate([self.breaks, self.duration + other.breaks[1:]])
+        return Schedule(breaks, np.vstack([self.levels, other.levels]))
+
+    def merged(self):
+        """The same schedule with adjacent equal intervals joined (fewer solver restarts)."""
+        keep = np.ones(len(self.levels), dtype=bool)
+        keep[1:] = np.any(self.levels[1:] != self.levels[:-1], axis=1)
+        starts = self.breaks[:-1][keep]
+        return Schedule(np.append(starts, self.duration), self.levels[keep])
+
+    def __repr__(self):
+        return f"Schedule({len(self.levels)} intervals, {self.duration:g} s)"

@@ -1,0 +1,216 @@
+"""Integrate a :class:`~reflexlite.model.HipModel` under a schedule and sample it.
+
+:func:`simulate` is a thin driver over :func:`scipy.integrate.solve_ivp`: the
+activations are piecewise constant, so it integrates one interval at a time
+and restarts the solver at every switch, where the right-hand side would
+otherwise be discontinuous. Sensors and motors are sampled on a fixed grid.
+
+Sampling convention. Sample ``k`` at ``t_k = k / sample_rate`` holds the
+motor command that is applied on ``[t_k, t_k+1)`` and the sensor values read
+just *before* that command takes effect (a sample-and-hold controller reads,
+then writes). Lengths are continuous, so this only matters for the Hill
+force, which follows its activation instantly: a twitch that starts at
+``t_k`` shows in the motor column at sample ``k`` and in the force from
+sample ``k + 1``.
+
+Closed loop. A ``controller(t, sensors)`` is called at every sample with the
+sensor row just read; it returns the four leg-motor commands for the next
+sample interval, which replace the schedule's leg-muscle levels (the external
+muscles keep following the schedule).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import _validate as check
+from .model import MOTOR_NAMES, SENSOR_NAMES, HipModel
+from .recording import Recording
+from .schedule import EXTERNAL_ACTUATORS, LEG_ACTUATORS, Schedule
+
+#: Methods of :func:`scipy.integrate.solve_ivp` accepted here.
+METHODS = ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")
+
+#: Default method and tolerances per leg-muscle model, chosen by measurement
+#: on 245 s of noise phase and twitches against an rtol=1e-11 reference:
+#: the Hill body is not stiff, and DOP853 was the fastest method for a given
+#: error (3x fewer evaluations than RK45 at rtol 1e-6, force error 5e-6 N);
+#: the ECCEROBOT drive train has time constants near 1 ms, where explicit
+#: methods take 100x more steps, and LSODA beat Radau and BDF by 4x or more.
+DEFAULTS = {
+    "hill": {"method": "DOP853", "rtol": 1e-6, "atol": 1e-9},
+    "eccerobot": {"method": "LSODA", "rtol": 1e-6, "atol": 1e-9},
+}
+
+#: Groups of extra channels :func:`simulate` can record besides the thesis's eight sensors.
+EXTRA_CHANNELS = {
+    "kinematics": ("q_R", "dq_R", "q_L", "dq_L"),
+    "external": tuple(f"{k}_{m}" for m in EXTERNAL_ACTUATORS for k in ("F", "L")),
+}
+
+_EPS = 1e-9  # relative tolerance for matching switch times to sample times
+
+
+def _extra_names(model, extra):
+    names = []
+    for group in extra:
+        if group == "actuator":
+            names += [n for n in model.state_names if n.startswith(("phi_", "w_"))]
+        elif group in EXTRA_CHANNELS:
+            names += list(EXTRA_CHANNELS[group])
+        else:
+            raise ValueError(
+                f"extra: unknown channel group {group!r}; known groups: "
+                f"{', '.join(sorted([*EXTRA_CHANNELS, 'actuator']))}"
+            )
+    return names
+
+
+def simulate(
+    model,
+    schedule,
+    *,
+    sample_rate=20.0,
+    method=None,
+    rtol=None,
+    atol=None,
+    controller=None,
+    initial_state=None,
+    extra=(),
+):
+    """Simulate the hip under piecewise-constant activations and sample it.
+
+    Parameters
+    ----------
+    model : HipModel
+        Body and muscles.
+    schedule : Schedule
+        Activations of all eight muscles over time.
+    sample_rate : float
+        Sampling rate in Hz (the thesis records at 20 Hz).
+    method : str, optional
+        A :func:`scipy.integrate.solve_ivp` method; default from :data:`DEFAULTS`.
+    rtol, atol : float, optional
+        Solver tolerances; defaults from :data:`DEFAULTS`.
+    controller : callable, optional
+        ``controller(t, sensors) -> array_like (4,)``: closed-loop leg-motor
+        commands, called at every sample (see the module docstring).
+    initial_state : array_like, optional
+        State at ``t = 0``; default :meth:`HipModel.rest_state` (relaxed, hanging).
+    extra : sequence of str
+        Extra channel groups to record after the thesis's sensors:
+        ``"kinematics"`` (hip angles and speeds), ``"external"`` (forces and
+        lengths of the external muscles), ``"actuator"`` (ECCEROBOT spool
+        states).
+
+    Returns
+    -------
+    Recording
+        ``motor`` holds the leg-motor commands ``M_RQ, M_RB, M_LQ, M_LB``;
+        ``sensor`` holds ``F_RQ ... L_LB`` (N, m) then the extra channels.
+        ``metadata`` records the model, solver settings and the solver's
+        number of right-hand-side evaluations.
+    """
+    if not isinstance(model, HipModel):
+        raise ValueError(f"model must be a HipModel, got {type(model).__name__}")
+    if not isinstance(schedule, Schedule):
+        raise ValueError(f"schedule must be a Schedule, got {type(schedule).__name__}")
+    rate = check.positive("sample_rate", sample_rate)
+    defaults = DEFAULTS[model.muscle_name]
+    method = defaults["method"] if method is None else check.choice("method", method, set(METHODS))
+    rtol = defaults["rtol"] if rtol is None else check.positive("rtol", rtol)
+    atol = defaults["atol"] if atol is None else check.positive("atol", atol)
+    if controller is not None and not callable(controller):
+        raise ValueError(f"controller must be callable, got {type(controller).__name__}")
+    if initial_state is None:
+        y = model.rest_state()
+    else:
+        y = check.finite_array("initial_state", initial_state, ndim=1).copy()
+        if y.shape != (model.n_states,):
+            raise ValueError(f"initial_state must have shape ({model.n_states},), got {y.shape}")
+    extra_names = _extra_names(model, tuple(extra))
+    sensor_names = SENSOR_NAMES + tuple(extra_names)
+
+    duration = schedule.duration
+    n_samples = int(np.floor(duration * rate * (1 + _EPS))) + 1
+    t_samples = np.arange(n_samples) / rate
+    n_legs = len(LEG_ACTUATORS)
+
+    # Segment boundaries: the schedule's switches, plus every sample in closed loop.
+    bounds = schedule.breaks
+    if controller is not None:
+        bounds = np.union1d(bounds, t_samples)
+    bounds = _snap(bounds, t_samples, duration)
+
+    def first_sample_after(t, *, strict):
+        # index of the first sample >= t (or > t if strict), robust to rounding
+        tol = _EPS * max(1.0, t)
+        return int(np.searchsorted(t_samples, t + tol if strict else t - tol, side="left"))
+
+    motor = np.empty((n_samples, n_legs))
+    sensor = np.empty((n_samples, len(sensor_names)))
+    nfev = 0
+    command = None  # closed-loop leg command in effect
+    levels = schedule.levels[0].copy()
+
+    def record(rows, states, activation):
+        ch = model.channels(states, activation)
+        for j, name in enumerate(sensor_names):
+            sensor[rows, j] = ch[name]
+
+    record(slice(0, 1), y[:, None], levels)  # sample 0: the initial state
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        levels = schedule.level_at(a).copy()
+        k = first_sample_after(a, strict=False)
+        if controller is not None and k < n_samples and t_samples[k] == a:
+            command = _command(controller(float(a), sensor[k].copy()), k)
+        if command is not None:
+            levels[:n_legs] = command
+        motor[k : first_sample_after(b, strict=False)] = levels[:n_legs]
+        # samples in (a, b] are read with this segment's activation
+        start, stop = first_sample_after(a, strict=True), first_sample_after(b, strict=True)
+        t_eval = np.append(t_samples[start:stop], b) if stop == start or t_samples[stop - 1] < b else t_samples[start:stop]
+        sol = solve_ivp(
+            model.rhs(levels), (a, b), y, method=method, rtol=rtol, atol=atol,
+            t_eval=np.clip(t_eval, a, b),
+        )
+        if not sol.success:
+            raise RuntimeError(f"solve_ivp ({method}) failed on [{a}, {b}] s: {sol.message}")
+        nfev += sol.nfev
+        y = sol.y[:, -1].copy()
+        record(slice(start, stop), sol.y[:, : stop - start], levels)
+    # a sample exactly at the end holds the last command
+    motor[first_sample_after(duration, strict=False) :] = levels[:n_legs]
+
+    metadata = {
+        "generator": "reflexlite.simulate",
+        "model": model.describe(),
+        "solver": {"method": method, "rtol": rtol, "atol": atol, "nfev": int(nfev)},
+        "sample_rate": rate,
+        "closed_loop": controller is not None,
+    }
+    return Recording(t_samples, motor, sensor, MOTOR_NAMES, sensor_names, metadata)
+
+
+def _snap(bounds, t_samples, duration):
+    """Move boundaries within rounding error of a sample time onto it; keep [0, duration]."""
+    bounds = np.asarray(bounds, dtype=float)
+    idx = np.clip(np.searchsorted(t_samples, bounds), 0, len(t_samples) - 1)
+    for cand in (idx, np.maximum(idx - 1, 0)):
+        near = np.abs(t_samples[cand] - bounds) <= _EPS * np.maximum(1.0, bounds)
+        bounds = np.where(near, t_samples[cand], bounds)
+    bounds = np.unique(np.clip(bounds, 0.0, duration))
+    return bounds
+
+
+def _command(value, k):
+    cmd = np.asarray(value, dtype=float)
+    if cmd.shape != (len(LEG_ACTUATORS),):
+        raise ValueError(
+            f"controller must return {len(LEG_ACTUATORS)} leg-motor commands "
+            f"({', '.join(LEG_ACTUATORS)}), got shape {cmd.shape} at sample {k}"
+        )
+    if not np.all(np.isfinite(cmd)):
+        raise ValueError(f"controller returned a non-finite command {cmd} at sample {k}")
+    return cmd

@@ -1,0 +1,280 @@
+"""The simulator against physics: energy, small-angle frequency, equilibria, convergence."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from reflexlite.body import BodyParams, LegParams, moment_arm, path_length
+from reflexlite.model import MOTOR_NAMES, SENSOR_NAMES, HipModel
+from reflexlite.muscles import EccerobotParams, HillParams
+from reflexlite.muscles.hill import hill_force
+from reflexlite.schedule import ACTUATORS, Schedule
+from reflexlite.simulate import simulate
+
+TWITCHES = Schedule.from_segments(
+    [(1.0, {}), (0.5, {"RQ": 2.0}), (6.0, {}), (0.5, {"LB": 2.0}), (6.0, {}), (0.5, {"RB": 2.0}), (4.0, {})]
+)
+
+
+def _states(rec, model):
+    return np.vstack([rec.channel(n) for n in model.state_names])
+
+
+def _undamped(k_pe):
+    leg = LegParams(damping=0.0)
+    return HipModel(BodyParams(leg, leg), HillParams(k_pe=k_pe), HillParams(k_pe=k_pe))
+
+
+@pytest.mark.parametrize("k_pe", [0.0, 1.0, 40.0])
+def test_passive_undamped_body_conserves_energy(k_pe):
+    # Zero activations: only gravity and (if k_pe > 0) the conservative
+    # passive springs act. Total energy must stay put over 10 s. The spinning
+    # leg swings far enough to drop some springs below their rest length,
+    # where the tension-only clamp acts: the spring energy max(l - l0, 0)^2/2
+    # stays a potential there.
+    model = _undamped(k_pe)
+    y0 = np.zeros(model.n_states)
+    y0[0], y0[3] = 0.4, -1.5  # right leg displaced, left leg spinning
+    rec = simulate(
+        model, Schedule.constant(10.0), initial_state=y0, method="DOP853", rtol=1e-12, atol=1e-12,
+        extra=("kinematics",), sample_rate=50.0,
+    )
+    energy = model.mechanical_energy(_states(rec, model))
+    assert energy[0] > 0.1
+    drift = np.max(np.abs(energy - energy[0])) / energy[0]
+    assert drift < 1e-6
+
+
+def test_energy_is_lost_to_joint_damping():
+    model = HipModel()
+    y0 = model.rest_state()
+    y0[0] = 0.3
+    rec = simulate(model, Schedule.constant(10.0), initial_state=y0, extra=("kinematics",))
+    energy = model.mechanical_energy(_states(rec, model))
+    assert np.all(np.diff(energy) < 1e-12)
+    assert energy[-1] < 0.2 * energy[0]
+
+
+@pytest.mark.parametrize("mass, length, com", [(1.2, 0.4, 0.2), (3.0, 0.5, 0.25), (0.5, 0.3, 0.1)])
+def test_small_angle_frequency_matches_analytic(mass, length, com):
+    leg = LegParams(mass=mass, length=length, com_distance=com, damping=0.0)
+    body = BodyParams(leg, leg)
+    model = HipModel(body, HillParams(k_pe=0.0), HillParams(k_pe=0.0))
+    y0 = np.zeros(model.n_states)
+    y0[0] = 1e-3
+    rec = simulate(model, Schedule.constant(20.0), initial_state=y0, sample_rate=500.0,
+                   method="DOP853", rtol=1e-10, atol=1e-13, extra=("kinematics",))
+    q, t = rec.channel("q_R"), rec.time
+    # downward zero crossings, located by linear interpolation
+    i = np.nonzero((q[:-1] > 0) & (q[1:] <= 0))[0]
+    crossings = t[i] + q[i] / (q[i] - q[i + 1]) * (t[i + 1] - t[i])
+    measured = 2 * np.pi / np.mean(np.diff(crossings))
+    analytic = np.sqrt(mass * 9.81 * com / (mass * length**2 / 3))
+    assert len(crossings) >= 10
+    assert measured == pytest.approx(analytic, rel=5e-3)
+    assert measured == pytest.approx(body.small_angle_frequency("R"), rel=5e-3)
+
+
+def _static_torque_from_geometry(leg, q, activations, gravity=9.81):
+    # built from the public geometry and muscle-law functions, not from the model
+    hill = HillParams()
+    torque = -gravity * leg.mass * leg.com_distance * np.sin(q)
+    for m, a in activations.items():
+        origin, insertion = leg.attachments(m)
+        rest = hill.rest_fraction * path_length(origin, insertion, 0.0)
+        f = hill_force(a, path_length(origin, insertion, q), 0.0, rest, hill)
+        torque += f * moment_arm(origin, insertion, q)
+    return torque
+
+
+@pytest.mark.parametrize(
+    "levels",
+    [{"RQ": 2.0}, {"RB": 1.0, "LQ": 3.0}, {"RQ": 1.0, "RB": 2.5, "LE1": 1.0, "RE2": 0.5}],
+)
+def test_static_equilibrium_matches_root_finder(levels):
+    model = HipModel()
+    rec = simulate(model, Schedule.constant(60.0, levels), extra=("kinematics",), rtol=1e-9, atol=1e-12)
+    for side in "RL":
+        leg = model.body.leg(side)
+        acts = {m: levels.get(side + m, 0.0) for m in leg.muscle_names()}
+        expected = brentq(lambda q: _static_torque_from_geometry(leg, q, acts), -1.5, 1.5, xtol=1e-14)
+        assert rec.channel(f"q_{side}")[-1] == pytest.approx(expected, abs=1e-6)
+        assert abs(rec.channel(f"dq_{side}")[-1]) < 1e-6
+    # the model's own equilibrium agrees as well
+    a = np.array([levels.get(n, 0.0) for n in ACTUATORS])
+    np.testing.assert_allclose(model.equilibrium(a)[[0, 2]], rec.sensor[-1, -4:][[0, 2]], atol=1e-6)
+
+
+@pytest.mark.parametrize("muscle, bound_f, bound_l", [(HillParams(), 1e-4, 1e-6), (EccerobotParams(), 1e-3, 1e-7)])
+def test_tightening_rtol_changes_sensors_by_less_than_bound(muscle, bound_f, bound_l):
+    # Stated bounds: at the default tolerances, sampled forces are good to
+    # 1e-4 N (Hill) / 1e-3 N (ECCEROBOT) and lengths to 1e-6 / 1e-7 m.
+    model = HipModel(muscle=muscle)
+    coarse = simulate(model, TWITCHES)
+    fine = simulate(model, TWITCHES, rtol=coarse.metadata["solver"]["rtol"] / 1000, atol=1e-12)
+    nf = len(MOTOR_NAMES)
+    diff = np.abs(coarse.sensor - fine.sensor)
+    assert diff[:, :nf].max() < bound_f
+    assert diff[:, nf:].max() < bound_l
+    # and it is not trivially zero: the two runs are distinct computations
+    assert diff.max() > 0
+
+
+def test_sampling_grid_and_channel_layout():
+    rec = simulate(HipModel(), TWITCHES)
+    assert rec.motor_names == MOTOR_NAMES
+    assert rec.sensor_names == SENSOR_NAMES
+    assert rec.time[0] == 0.0 and rec.time[-1] == pytest.approx(TWITCHES.duration)
+    np.testing.assert_allclose(np.diff(rec.time), 0.05)
+    # motor columns are the schedule sampled on the grid (right-continuous)
+    np.testing.assert_array_equal(rec.motor, TWITCHES.level_at(rec.time)[:, :4])
+
+
+def test_hill_force_is_read_before_the_command_takes_effect():
+    rec = simulate(HipModel(), TWITCHES)
+    k = int(np.argmax(rec.channel("M_RQ") > 0))  # the twitch starts at sample k
+    assert rec.time[k] == pytest.approx(1.0)
+    f = rec.channel("F_RQ")
+    assert f[k] < 0.1 < 1.0 < f[k + 1]
+
+
+def test_switch_times_off_the_sample_grid():
+    sched = Schedule.from_segments([(0.525, {}), (0.3333, {"RB": 2.0}), (2.0, {})])
+    rec = simulate(HipModel(), sched)
+    on = rec.channel("M_RB") > 0
+    np.testing.assert_array_equal(np.nonzero(on)[0], np.arange(11, 18))  # 0.55 .. 0.85 s
+    # equivalent to integrating one long solve with the same switches: compare
+    # with a finer-tolerance run as the reference
+    fine = simulate(HipModel(), sched, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(rec.sensor, fine.sensor, atol=1e-4)
+
+
+def test_a_twitch_has_the_thesis_magnitudes():
+    rec = simulate(HipModel(), TWITCHES)
+    rq = rec.time < 7.0  # the right Quadriceps twitch and its settling
+    dl_q = rec.channel("L_RQ")[rq] - rec.channel("L_RQ")[0]
+    dl_b = rec.channel("L_RB")[rq] - rec.channel("L_RB")[0]
+    assert 0.01 <= -dl_q.min() <= 0.02  # agonist shortens by 1-2 cm
+    assert 0.005 <= dl_b.max() <= 0.02  # antagonist lengthens
+    assert 1.0 < rec.channel("F_RQ")[rq].max() < 7.0  # a few N
+    # the Hill antagonist's force hardly changes: only its passive spring
+    assert np.ptp(rec.channel("F_RB")[rq]) < 0.05
+
+
+def test_hill_muscles_never_go_slack():
+    rec = simulate(HipModel(), TWITCHES, extra=("external",))
+    for m in ACTUATORS:
+        assert rec.channel(f"F_{m}").min() > 0
+
+
+def test_eccerobot_goes_slack_when_driven_backwards():
+    sched = Schedule.from_segments([(0.5, {}), (1.0, {"RQ": -2.0}), (1.0, {})])
+    rec = simulate(HipModel(muscle=EccerobotParams()), sched, extra=("actuator",))
+    f = rec.channel("F_RQ")
+    assert f[0] == pytest.approx(0.5, abs=0.01)  # pretension
+    assert np.any(f == 0.0)
+    assert rec.channel("phi_RQ")[-1] < 0  # unwound
+    assert np.all(np.isfinite(rec.channel("L_RQ")))
+
+
+def test_eccerobot_holds_its_position_under_an_external_pull():
+    # Zero command on every motor, a strong external pull stretching the right
+    # Quadriceps for 5 s: the motor angle must stay within 2e-3 rad (10 um of line).
+    sched = Schedule.from_segments([(0.5, {}), (5.0, {"RE2": 5.0}), (1.0, {})])
+    held = simulate(HipModel(muscle=EccerobotParams()), sched, extra=("actuator",))
+    free = simulate(HipModel(muscle=EccerobotParams(driven_efficiency=0.09618)), sched, extra=("actuator",))
+    assert held.channel("F_RQ").max() > 3.0  # the pull really loads the cord
+    assert np.abs(held.channel("phi_RQ")).max() < 2e-3
+    # a back-drivable gearbox pays out far more line under the same pull
+    assert np.abs(free.channel("phi_RQ")).max() > 100 * np.abs(held.channel("phi_RQ")).max()
+
+
+@pytest.mark.parametrize("muscle", ["hill", "eccerobot"])
+def test_contracting_one_muscle_loads_the_antagonist_only_for_eccerobot(muscle):
+    params = HillParams() if muscle == "hill" else EccerobotParams()
+    sched = Schedule.from_segments([(1.0, {}), (0.5, {"RQ": 2.0}), (0.5, {})])
+    rec = simulate(HipModel(muscle=params), sched)
+    rise = rec.channel("F_RB")[rec.time <= 2.0].max() - rec.channel("F_RB")[0]
+    if muscle == "eccerobot":
+        assert rise > 1.0
+    else:
+        assert rise < 0.05
+
+
+def test_closed_loop_controller_matches_open_loop():
+    calls = []
+
+    def controller(t, sensors):
+        calls.append((t, sensors.shape))
+        return [2.0 if 1.0 <= t < 1.5 else 0.0, 0.0, 0.0, 0.0]
+
+    sched = Schedule.constant(3.0)
+    closed = simulate(HipModel(), sched, controller=controller)
+    opened = simulate(HipModel(), Schedule.from_segments([(1.0, {}), (0.5, {"RQ": 2.0}), (1.5, {})]))
+    np.testing.assert_array_equal(closed.motor, opened.motor)
+    np.testing.assert_allclose(closed.sensor, opened.sensor, atol=1e-5)
+    assert closed.metadata["closed_loop"] is True
+    assert len(calls) == len(closed.time) - 1 and calls[0] == (0.0, (8,))
+
+
+def test_controller_sees_the_sensors_just_read():
+    seen = []
+
+    def controller(t, sensors):
+        seen.append(sensors.copy())
+        return np.zeros(4)
+
+    rec = simulate(HipModel(), Schedule.constant(1.0, {"RE2": 3.0}), controller=controller)
+    np.testing.assert_array_equal(np.array(seen), rec.sensor[:-1])
+
+
+def test_simulation_is_deterministic():
+    a = simulate(HipModel(muscle=EccerobotParams()), TWITCHES)
+    b = simulate(HipModel(muscle=EccerobotParams()), TWITCHES)
+    np.testing.assert_array_equal(a.sensor, b.sensor)
+
+
+# -- bad input ------------------------------------------------------------------------
+
+
+def test_schedule_rejects_bad_input():
+    with pytest.raises(ValueError, match="duration"):
+        Schedule.from_segments([(-1.0, {})])
+    with pytest.raises(ValueError, match="duration"):
+        Schedule.from_segments([(float("nan"), {})])
+    with pytest.raises(ValueError, match="unknown muscle 'RX'"):
+        Schedule.from_segments([(1.0, {"RX": 1.0})])
+    with pytest.raises(ValueError, match="level of RQ"):
+        Schedule.from_segments([(1.0, {"RQ": float("nan")})])
+    with pytest.raises(ValueError, match=r"levels must have shape \(1, 8\)"):
+        Schedule([0.0, 1.0], np.zeros((1, 4)))
+    with pytest.raises(ValueError, match="strictly increasing"):
+        Schedule([0.0, 1.0, 1.0], np.zeros((2, 8)))
+    with pytest.raises(ValueError, match="start at 0"):
+        Schedule([0.5, 1.0], np.zeros((1, 8)))
+
+
+def test_simulate_rejects_bad_input():
+    model, sched = HipModel(), Schedule.constant(1.0)
+    with pytest.raises(ValueError, match="method"):
+        simulate(model, sched, method="Euler")
+    with pytest.raises(ValueError, match="rtol"):
+        simulate(model, sched, rtol=-1e-6)
+    with pytest.raises(ValueError, match="sample_rate"):
+        simulate(model, sched, sample_rate=0)
+    with pytest.raises(ValueError, match="initial_state"):
+        simulate(model, sched, initial_state=np.zeros(3))
+    with pytest.raises(ValueError, match="initial_state"):
+        simulate(model, sched, initial_state=[np.nan, 0, 0, 0])
+    with pytest.raises(ValueError, match="extra"):
+        simulate(model, sched, extra=("joint_torques",))
+    with pytest.raises(ValueError, match="controller must return 4"):
+        simulate(model, sched, controller=lambda t, s: [1.0, 2.0])
+    with pytest.raises(ValueError, match="schedule"):
+        simulate(model, {"RQ": 2.0})
+    with pytest.raises(ValueError, match="activation must have shape"):
+        model.rhs(np.zeros(4))
+    with pytest.raises(ValueError, match="muscle"):
+        HipModel(muscle="hill")
