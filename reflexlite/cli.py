@@ -1,0 +1,211 @@
+"""The ``reflexlite`` command line.
+
+::
+
+    reflexlite experiment {1,2,3} [--seed N] [--p P] --out DIR [--no-figures]
+    reflexlite learn RECORDING.{csv,npz} [--rest-until S] [--threshold T]
+                     [--max-lag L] [--margin M] [--json OUT]
+
+``experiment`` runs one of the thesis's experiments and writes
+``DIR/recording.npz`` (the learning stage), ``DIR/connectivity.json``,
+``DIR/reflex_test.npz`` and ``DIR/reflex_test_without_force.npz`` (the
+reflex test's traces) and, unless ``--no-figures``, PNG figures; it prints
+the labelled A and Q matrices. ``learn`` fits the learner to any recording
+in the CSV/NPZ format of :mod:`reflexlite.recording`.
+
+Exit status 0 on success; on bad input one line on stderr and status 2. Every
+file is written atomically: it is complete or absent.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from . import __version__
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, not argparse's usage block
+        raise _UsageError(message)
+
+
+class _UsageError(Exception):
+    pass
+
+
+def _non_negative_int(text):
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
+    return value
+
+
+def _probability(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text!r}") from None
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text!r}")
+    return value
+
+
+def _finite(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if value != value or value in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def build_parser():
+    """The argument parser (exposed for documentation tools)."""
+    parser = _Parser(prog="reflexlite", description="Reflexes from single muscle twitches (Imtiaz 2011).")
+    parser.add_argument("--version", action="version", version=f"reflexlite {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    exp = sub.add_parser("experiment", help="run Experiment 1, 2 or 3 of the thesis")
+    exp.add_argument("number", type=int, choices=(1, 2, 3), help="experiment number")
+    exp.add_argument("--seed", type=_non_negative_int, default=0, help="random seed (default 0)")
+    exp.add_argument("--p", type=_probability, default=None,
+                     help="perturbation probability, experiment 2 only (default 0.2)")
+    exp.add_argument("--out", type=Path, required=True, help="output directory")
+    exp.add_argument("--no-figures", action="store_true", help="do not write PNG figures")
+
+    learn = sub.add_parser("learn", help="learn the connectivity from a CSV or NPZ recording")
+    learn.add_argument("recording", type=Path, help="recording file (.csv or .npz)")
+    learn.add_argument("--rest-until", type=_finite, default=20.0,
+                       help="end of the noise-collection phase in s (default 20)")
+    learn.add_argument("--threshold", type=_finite, default=0.1, help="threshold T on C (default 0.1)")
+    learn.add_argument("--max-lag", type=_non_negative_int, default=5, help="largest lag in samples (default 5)")
+    learn.add_argument("--margin", type=_finite, default=1.0, help="noise-band widening factor (default 1)")
+    learn.add_argument("--json", type=Path, default=None, help="write connectivity.json-style output here")
+    return parser
+
+
+def _write_atomic(path, write):
+    """Call ``write(tmp_path)`` and move the result onto ``path`` in one step."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _write_json(path, data):
+    def write(tmp):
+        with open(tmp, "w", encoding="utf-8") as fh:
+            json.dump(data, fh, indent=2)
+            fh.write("\n")
+
+    _write_atomic(path, write)
+
+
+def _print_matrices(learner, out):
+    print(learner.table("A"), file=out)
+    print(file=out)
+    print(learner.table("Q"), file=out)
+
+
+def _run_experiment(args, out):
+    from .experiments import EXPERIMENTS
+
+    if args.p is not None and args.number != 2:
+        raise ValueError(f"--p applies to experiment 2 only (got experiment {args.number})")
+    if args.out.exists() and not args.out.is_dir():
+        raise ValueError(f"--out {str(args.out)!r} exists and is not a directory")
+    kwargs = {"seed": args.seed}
+    if args.number == 2:
+        kwargs["p"] = 0.2 if args.p is None else args.p
+    result = EXPERIMENTS[args.number](**kwargs)
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    result.recording.save(args.out / "recording.npz")
+    result.reflex.recording.save(args.out / "reflex_test.npz")
+    result.reflex.ablated.save(args.out / "reflex_test_without_force.npz")
+    _write_json(args.out / "connectivity.json", result.to_dict())
+    if not args.no_figures:
+        from . import figures
+
+        title = {1: "Quantified Adjacency Matrix", 2: f"Q with perturbations (p = {kwargs.get('p')})",
+                 3: "Q with the ECCEROBOT muscle model"}[args.number]
+        for name, fig in (
+            ("motor_activity.png", figures.fig5_motor_activity(result.recording)),
+            ("connectivity.png", figures.fig8_connectivity(result.learner, title=title)),
+            ("reflex_test.png", figures.fig9_reflex_response(result.reflex)),
+        ):
+            _write_atomic(args.out / name, lambda tmp, fig=fig: fig.savefig(tmp, format="png", dpi=120))
+
+    c = result.check
+    print(f"{result.name} (seed {args.seed}, {result.config.muscle} muscles"
+          + (f", p = {kwargs['p']}" if args.number == 2 else "") + ")", file=out)
+    _print_matrices(result.learner, out)
+    verdict = "match" if c.correct else "differ from"
+    print(f"\nlearned signs {verdict} the thesis: {c.false_connections} false, "
+          f"{c.missing_connections} missing, {c.wrong_signs} wrong-sign connections", file=out)
+    print(f"wrote {args.out}", file=out)
+
+
+def _run_learn(args, out):
+    from .learner import ConnectivityLearner
+    from .recording import load_recording
+
+    if not args.recording.exists():
+        raise ValueError(f"recording {str(args.recording)!r} does not exist")
+    recording = load_recording(args.recording)
+    learner = ConnectivityLearner(threshold=args.threshold, max_lag=args.max_lag, margin=args.margin)
+    learner.fit(recording, rest_until=args.rest_until)
+    _print_matrices(learner, out)
+    if args.json is not None:
+        if args.json.parent and not args.json.parent.is_dir():
+            raise ValueError(f"--json: directory {str(args.json.parent)!r} does not exist")
+        _write_json(args.json, learner.to_dict())
+        print(f"\nwrote {args.json}", file=out)
+
+
+def main(argv=None):
+    """Entry point of the ``reflexlite`` console script; returns the exit status."""
+    import warnings
+
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", RuntimeWarning)
+            if args.command == "experiment":
+                _run_experiment(args, sys.stdout)
+            else:
+                _run_learn(args, sys.stdout)
+        for w in caught:  # one line each, not Python's two-line warning format
+            print(f"reflexlite: warning: {w.message}", file=sys.stderr)
+    except BrokenPipeError:  # output piped into e.g. `head`: not an error
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the flush at exit
+        return 0
+    except _UsageError as exc:
+        print(f"reflexlite: error: {exc}", file=sys.stderr)
+        return 2
+    except (ValueError, OSError) as exc:
+        message = " ".join(str(exc).split())  # one line, whatever the exception held
+        print(f"reflexlite: error: {message}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

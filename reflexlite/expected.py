@@ -1,0 +1,132 @@
+"""The connectivity the thesis expects, and a comparison of a learned Q against it.
+
+Signs of Q per leg (SPEC, from thesis sections 5.1 and 5.3); across legs all 0:
+
+================  ======  ======  ======  ======
+motor             F_RQ    F_RB    L_RQ    L_RB
+================  ======  ======  ======  ======
+Hill, M_RQ        -       0       +       -
+Hill, M_RB        0       -       -       +
+ECCEROBOT, M_RQ   -       -       +       -
+ECCEROBOT, M_RB   -       -       -       +
+================  ======  ======  ======  ======
+
+Myotatic reflex: ``L_X -> M_X`` excitatory. Reciprocal inhibition:
+``L_X -> M_antagonist`` inhibitory. Reverse myotatic: ``F_X -> M_X``
+inhibitory; with the non-back-drivable ECCEROBOT gearbox also
+``F_X -> M_antagonist``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import choice
+
+ANTAGONIST = {"RQ": "RB", "RB": "RQ", "LQ": "LB", "LB": "LQ"}
+
+
+def expected_signs(muscle, motor_names, sensor_names):
+    """Expected sign matrix (-1, 0, +1) of Q, shape (len(motor_names), len(sensor_names)).
+
+    Parameters
+    ----------
+    muscle : {"hill", "eccerobot"}
+        Leg-muscle model.
+    motor_names : sequence of str
+        Motor channels ``M_X`` with X in RQ, RB, LQ, LB.
+    sensor_names : sequence of str
+        Sensor channels ``F_X`` / ``L_X``; any other channel is expected to be
+        unconnected.
+    """
+    choice("muscle", muscle, {"hill", "eccerobot"})
+    signs = np.zeros((len(motor_names), len(sensor_names)), dtype=int)
+    for i, motor in enumerate(motor_names):
+        m = motor[2:] if motor.startswith("M_") else None
+        if m not in ANTAGONIST:
+            raise ValueError(f"motor_names: {motor!r} is not one of the thesis's motors M_RQ, M_RB, M_LQ, M_LB")
+        table = {f"F_{m}": -1, f"L_{m}": +1, f"L_{ANTAGONIST[m]}": -1}
+        if muscle == "eccerobot":
+            table[f"F_{ANTAGONIST[m]}"] = -1
+        for j, sensor in enumerate(sensor_names):
+            signs[i, j] = table.get(sensor, 0)
+    return signs
+
+
+@dataclass(frozen=True)
+class ConnectivityCheck:
+    """A learned sign matrix compared with the expected one.
+
+    Attributes
+    ----------
+    expected, learned : ndarray of int, shape (M, S)
+        Sign matrices.
+    false_connections : int
+        Learned connections where none is expected.
+    missing_connections : int
+        Expected connections not learned.
+    wrong_signs : int
+        Connections learned with the opposite sign.
+    cross_leg : int
+        Learned connections from one leg's sensors to the other leg's motors.
+    """
+
+    expected: np.ndarray
+    learned: np.ndarray
+    motor_names: tuple
+    sensor_names: tuple
+    false_connections: int
+    missing_connections: int
+    wrong_signs: int
+    cross_leg: int
+
+    @property
+    def correct(self):
+        """True when the learned signs equal the expected ones everywhere."""
+        return self.false_connections == 0 and self.missing_connections == 0 and self.wrong_signs == 0
+
+    def to_dict(self):
+        """JSON-ready summary."""
+        return {
+            "correct": self.correct,
+            "false_connections": self.false_connections,
+            "missing_connections": self.missing_connections,
+            "wrong_signs": self.wrong_signs,
+            "cross_leg": self.cross_leg,
+            "expected": self.expected.tolist(),
+            "learned": self.learned.tolist(),
+        }
+
+
+def check_connectivity(learned, muscle, motor_names, sensor_names):
+    """Compare a learned sign matrix with :func:`expected_signs`.
+
+    Parameters
+    ----------
+    learned : array_like, shape (M, S)
+        Learned Q or its sign matrix.
+    muscle : {"hill", "eccerobot"}
+    motor_names, sensor_names : sequence of str
+
+    Returns
+    -------
+    ConnectivityCheck
+    """
+    got = np.sign(np.asarray(learned, dtype=float)).astype(int)
+    want = expected_signs(muscle, motor_names, sensor_names)
+    if got.shape != want.shape:
+        raise ValueError(f"learned has shape {got.shape}, expected {want.shape}")
+    cross = np.array([[m[2] != s[2] if len(s) > 2 and s[1] == "_" else False for s in sensor_names]
+                      for m in motor_names], dtype=bool)
+    return ConnectivityCheck(
+        expected=want,
+        learned=got,
+        motor_names=tuple(motor_names),
+        sensor_names=tuple(sensor_names),
+        false_connections=int(np.sum((got != 0) & (want == 0))),
+        missing_connections=int(np.sum((got == 0) & (want != 0))),
+        wrong_signs=int(np.sum((got != 0) & (want != 0) & (got != want))),
+        cross_leg=int(np.sum((got != 0) & cross)),
+    )

@@ -1,0 +1,285 @@
+"""The learning-stage protocol: noise collection, single muscle twitches, perturbations.
+
+:func:`learning_schedule` turns :class:`ProtocolParams` and a seed into a
+:class:`~reflexlite.schedule.Schedule` the simulator runs, plus a
+:class:`ProtocolPlan` that says what happened when.
+
+The learning stage (thesis section 4.4):
+
+1. *Noise collection* (``noise_duration``, 20 s): every leg muscle contracts
+   very slightly and at random. Every ``noise_step`` seconds each leg muscle's
+   activation is redrawn uniformly from ``[0, noise_magnitude]`` (default a
+   tenth of the twitch amplitude; the thesis found a tenth to a half made no
+   difference). The last step is relaxed, so that the noise contractions do
+   not switch off at the instant of the first twitch. The learner takes its
+   noise bounds from this phase.
+2. *Twitches*: ``n_smt`` slots of ``smt_duration + smt_wait`` seconds. At the
+   start of each slot one leg muscle, drawn uniformly, contracts with constant
+   activation ``smt_amplitude`` for ``smt_duration``; then all muscles rest for
+   ``smt_wait``, long enough for the legs to stop swinging.
+
+Perturbations (Experiment 2). The thesis perturbs "during the learning stage
+(i.e. during the SMTs)"; the rule, exactly: the noise phase and every twitch
+slot are *perturbation slots*. In each slot, independently, with probability
+``perturbation_probability``, one external muscle drawn uniformly from the
+four contracts with activation ``perturbation_amplitude`` (default half the
+twitch amplitude) for ``perturbation_duration`` (default the twitch
+duration). In a twitch slot its start is drawn uniformly from
+``[t_twitch - perturbation_duration, t_twitch + smt_duration]``, so it
+overlaps the twitch by anything from nothing to all of it; in the noise
+phase, uniformly from the phase (less the perturbation's duration), where it
+widens the noise bounds.
+
+Randomness: three independent streams are spawned from the seed (twitch
+muscles, noise levels, perturbations), so that the same seed gives the same
+twitches whatever the perturbation probability.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _validate as check
+from .schedule import ACTUATORS, EXTERNAL_ACTUATORS, LEG_ACTUATORS, Schedule
+
+
+@dataclass(frozen=True)
+class ProtocolParams:
+    """Parameters of the learning stage (an immutable, validated record).
+
+    Parameters
+    ----------
+    noise_duration : float
+        Length of the noise-collection phase in s.
+    noise_magnitude : float or None
+        Upper bound of the noise activations; ``None`` means ``smt_amplitude / 10``.
+    noise_step : float
+        Time between redraws of the noise activations, in s.
+    n_smt : int
+        Number of single muscle twitches.
+    smt_amplitude : float
+        Activation of a twitch.
+    smt_duration : float
+        Length of a twitch in s.
+    smt_wait : float
+        Rest after each twitch in s.
+    perturbation_probability : float
+        Probability of a perturbation per slot (Experiment 2's ``p``).
+    perturbation_amplitude : float or None
+        Activation of a perturbation; ``None`` means ``smt_amplitude / 2``.
+    perturbation_duration : float or None
+        Length of a perturbation in s; ``None`` means ``smt_duration``.
+    """
+
+    noise_duration: float = 20.0
+    noise_magnitude: float | None = None
+    noise_step: float = 0.5
+    n_smt: int = 30
+    smt_amplitude: float = 2.0
+    smt_duration: float = 0.5
+    smt_wait: float = 20.0
+    perturbation_probability: float = 0.0
+    perturbation_amplitude: float | None = None
+    perturbation_duration: float | None = None
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        set_(self, "noise_duration", check.positive("noise_duration", self.noise_duration))
+        if self.noise_magnitude is not None:
+            set_(self, "noise_magnitude", check.non_negative("noise_magnitude", self.noise_magnitude))
+        set_(self, "noise_step", check.positive("noise_step", self.noise_step))
+        if isinstance(self.n_smt, bool) or not isinstance(self.n_smt, (int, np.integer)) or self.n_smt < 1:
+            raise ValueError(f"n_smt must be a positive integer, got {self.n_smt!r}")
+        set_(self, "n_smt", int(self.n_smt))
+        set_(self, "smt_amplitude", check.positive("smt_amplitude", self.smt_amplitude))
+        set_(self, "smt_duration", check.positive("smt_duration", self.smt_duration))
+        set_(self, "smt_wait", check.positive("smt_wait", self.smt_wait))
+        set_(self, "perturbation_probability",
+             check.in_range("perturbation_probability", self.perturbation_probability, 0.0, 1.0))
+        if self.perturbation_amplitude is not None:
+            set_(self, "perturbation_amplitude",
+                 check.non_negative("perturbation_amplitude", self.perturbation_amplitude))
+        if self.perturbation_duration is not None:
+            set_(self, "perturbation_duration",
+                 check.positive("perturbation_duration", self.perturbation_duration))
+            if self.perturbation_duration > min(self.noise_duration, self.smt_wait):
+                raise ValueError(
+                    f"perturbation_duration {self.perturbation_duration} s must fit in the noise "
+                    f"phase ({self.noise_duration} s) and in a wait ({self.smt_wait} s)"
+                )
+
+    # Defaults resolved on use, so dataclasses.replace(params, smt_amplitude=...) stays consistent.
+    @property
+    def noise_level(self):
+        """Upper bound of the noise activations."""
+        return self.smt_amplitude / 10 if self.noise_magnitude is None else self.noise_magnitude
+
+    @property
+    def perturbation_level(self):
+        """Activation of a perturbation."""
+        return self.smt_amplitude / 2 if self.perturbation_amplitude is None else self.perturbation_amplitude
+
+    @property
+    def perturbation_length(self):
+        """Length of a perturbation in s."""
+        return self.smt_duration if self.perturbation_duration is None else self.perturbation_duration
+
+    @property
+    def slot_duration(self):
+        """Length of one twitch slot (twitch plus wait) in s."""
+        return self.smt_duration + self.smt_wait
+
+    @property
+    def duration(self):
+        """Total length of the learning stage in s."""
+        return self.noise_duration + self.n_smt * self.slot_duration
+
+
+@dataclass(frozen=True)
+class ProtocolPlan:
+    """What the protocol does and when: the schedule plus a readable log.
+
+    Attributes
+    ----------
+    schedule : Schedule
+        Activations of all eight muscles.
+    rest_until : float
+        End of the noise-collection phase in s (the learner's ``rest_until``).
+    twitches : tuple of (float, str)
+        Start time and leg muscle of every twitch.
+    perturbations : tuple of (float, str)
+        Start time and external muscle of every perturbation.
+    """
+
+    schedule: Schedule
+    rest_until: float
+    twitches: tuple
+    perturbations: tuple
+
+
+def learning_schedule(params=None, seed=0):
+    """Build the learning stage's schedule.
+
+    Parameters
+    ----------
+    params : ProtocolParams, optional
+        Defaults to ``ProtocolParams()`` (Experiment 1: 20 s noise, 30 twitches
+        of activation 2 lasting 0.5 s, 20 s apart; 635 s in all).
+    seed : int or numpy.random.SeedSequence
+        Seed of all random draws.
+
+    Returns
+    -------
+    ProtocolPlan
+    """
+    p = ProtocolParams() if params is None else params
+    if not isinstance(p, ProtocolParams):
+        raise ValueError(f"params must be a ProtocolParams, got {type(p).__name__}")
+    seq = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(_seed(seed))
+    rng_smt, rng_noise, rng_pert = (np.random.default_rng(s) for s in seq.spawn(3))
+    leg = [ACTUATORS.index(m) for m in LEG_ACTUATORS]
+
+    # Noise phase: redraw every noise_step; the last step may be shorter.
+    edges = np.append(np.arange(0.0, p.noise_duration, p.noise_step), p.noise_duration)
+    edges = edges[np.append(np.diff(edges) > 1e-12, True)]
+    breaks = [edges[:-1]]
+    rows = [np.zeros((len(edges) - 1, len(ACTUATORS)))]
+    rows[0][:, leg] = rng_noise.uniform(0.0, p.noise_level, size=(len(edges) - 1, len(leg)))
+    rows[0][-1] = 0.0  # relax for the last step: no noise switch-off on top of the first twitch
+
+    # Twitch slots.
+    muscles = rng_smt.integers(len(LEG_ACTUATORS), size=p.n_smt)
+    starts = p.noise_duration + p.slot_duration * np.arange(p.n_smt)
+    twitch_rows = np.zeros((2 * p.n_smt, len(ACTUATORS)))
+    twitch_rows[0::2][np.arange(p.n_smt), [leg[m] for m in muscles]] = p.smt_amplitude
+    breaks.append(np.ravel(np.column_stack([starts, starts + p.smt_duration])))
+    rows.append(twitch_rows)
+    schedule = Schedule(np.append(np.concatenate(breaks), p.duration), np.vstack(rows))
+
+    # Perturbations: one chance per slot, drawn whatever p is, so the stream
+    # is used identically for every p. Each entry: earliest and latest start.
+    d = p.perturbation_length
+    windows = [(0.0, p.noise_duration - d)]
+    windows += [(max(s - d, p.noise_duration), s + p.smt_duration) for s in starts]
+    events = []
+    for lo, hi in windows:
+        hit, which, u = rng_pert.random(), rng_pert.integers(len(EXTERNAL_ACTUATORS)), rng_pert.random()
+        if hit < p.perturbation_probability and p.perturbation_level > 0:
+            events.append((float(lo + u * (hi - lo)), EXTERNAL_ACTUATORS[which]))
+    for start, muscle in events:
+        schedule = _add_pulse(schedule, muscle, start, p.perturbation_length, p.perturbation_level)
+
+    twitches = tuple((float(t), LEG_ACTUATORS[m]) for t, m in zip(starts, muscles))
+    return ProtocolPlan(schedule.merged(), float(p.noise_duration), twitches, tuple(events))
+
+
+def _seed(seed):
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    return int(seed)
+
+
+def _add_pulse(schedule, muscle, start, duration, level):
+    """``schedule`` with ``level`` added to ``muscle`` on ``[start, start + duration)``."""
+    stop = min(start + duration, schedule.duration)
+    breaks = np.union1d(schedule.breaks, [start, stop])
+    levels = schedule.level_at(breaks[:-1]).copy()
+    inside = (breaks[:-1] >= start) & (breaks[:-1] < stop)
+    levels[inside, ACTUATORS.index(muscle)] += level
+    return Schedule(breaks, levels)
+
+
+def reflex_stimulus(muscle="RQ", amplitude=2.0, start=0.5, ramp=0.0, duration=3.0, total=4.0, steps=10):
+    """Schedule of the reflex test: an external muscle stretches a leg muscle.
+
+    By default the external muscle switches on at ``start`` with activation
+    ``amplitude`` (the twitch's) and holds it for ``duration``. With
+    ``ramp > 0`` the activation instead rises in a staircase of ``steps``
+    steps over ``ramp`` seconds. A ramp slow enough to keep the leg from
+    swinging also keeps the stretch speed inside the length sensors' noise
+    band, so the reflex never fires; the step is the default.
+
+    Parameters
+    ----------
+    muscle : str
+        Leg muscle to stretch: ``"RQ"``, ``"RB"``, ``"LQ"`` or ``"LB"``. The
+        Quadriceps is stretched by the leg's Ext2 (behind), the Biceps by its
+        Ext1 (in front).
+    amplitude : float
+        Final activation of the external muscle.
+    start, ramp, duration : float
+        When the stretch begins, how long it takes to build up and how long
+        it lasts in all, in s.
+    total : float
+        Length of the test in s (the thesis's Figure 9 shows 4 s).
+    steps : int
+        Steps of the staircase (1: a step stimulus).
+
+    Returns
+    -------
+    Schedule
+    """
+    if muscle not in LEG_ACTUATORS:
+        raise ValueError(f"muscle must be one of {', '.join(LEG_ACTUATORS)}, got {muscle!r}")
+    check.positive("amplitude", amplitude)
+    check.non_negative("start", start)
+    check.non_negative("ramp", ramp)
+    check.positive("duration", duration)
+    check.positive("total", total)
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
+        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    if ramp >= duration:
+        raise ValueError(f"ramp ({ramp} s) must be shorter than duration ({duration} s)")
+    if start + duration > total:
+        raise ValueError(f"total ({total} s) must cover start + duration ({start + duration} s)")
+    external = muscle[0] + ("E2" if muscle[1] == "Q" else "E1")
+    segments = [(start, {})] if start > 0 else []
+    n = steps if ramp > 0 else 1
+    for k in range(1, n):
+        segments.append((ramp / n, {external: amplitude * k / n}))
+    segments.append((duration - (ramp / n) * (n - 1), {external: amplitude}))
+    if total > start + duration:
+        segments.append((total - start - duration, {}))
+    return Schedule.from_segments(segments)

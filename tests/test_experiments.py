@@ -1,0 +1,190 @@
+"""Experiments 1-3 end to end: learned signs against the thesis, across bodies, muscles and seeds."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from reflexlite.body import BodyParams, LegParams
+from reflexlite.expected import check_connectivity, expected_signs
+from reflexlite.experiments import ExperimentConfig, ReflexTest, experiment_1, experiment_2, experiment_3, run_experiment
+from reflexlite.muscles import EccerobotParams, HillParams
+from reflexlite.protocol import ProtocolParams
+
+#: Shorter learning stages for the property tests: 12 twitches, 12 s waits.
+SHORT = ProtocolParams(n_smt=12, smt_wait=12.0)
+
+
+def _assert_spec_signs(result):
+    check = result.check
+    assert check.correct, (
+        f"{result.name} seed {result.seed}: {check.false_connections} false, "
+        f"{check.missing_connections} missing, {check.wrong_signs} wrong\n{result.learner.table('Q')}"
+    )
+    assert check.cross_leg == 0
+    np.testing.assert_array_equal(result.learner.sign_matrix(), check.expected)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_experiment_1_reproduces_the_hill_sign_table(seed):
+    _assert_spec_signs(experiment_1(seed, reflex=False))
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_experiment_3_reproduces_the_eccerobot_sign_table(seed):
+    result = experiment_3(seed, reflex=False)
+    _assert_spec_signs(result)
+    # the extra connection of the non-back-drivable gearbox: F_RB -> M_RQ inhibitory
+    q = result.learner.Q_
+    assert q[result.learner.motor_names_.index("M_RQ"), result.learner.sensor_names_.index("F_RB")] < 0
+
+
+def test_expected_tables_differ_only_in_the_antagonist_force():
+    motors, sensors = ("M_RQ", "M_RB", "M_LQ", "M_LB"), ("F_RQ", "F_RB", "F_LQ", "F_LB", "L_RQ", "L_RB", "L_LQ", "L_LB")
+    hill, ecc = expected_signs("hill", motors, sensors), expected_signs("eccerobot", motors, sensors)
+    assert np.sum(hill != ecc) == 4
+    assert hill[0].tolist() == [-1, 0, 0, 0, 1, -1, 0, 0]
+    assert ecc[1].tolist() == [-1, -1, 0, 0, -1, 1, 0, 0]
+    wrong = hill.copy()
+    wrong[0, 6] = 1
+    assert check_connectivity(wrong, "hill", motors, sensors).cross_leg == 1
+
+
+# -- property tests: bodies, muscles, amplitudes, seeds --------------------------------
+
+legs = st.builds(
+    lambda mass, length, com, arm, height, depth, damping: LegParams(
+        mass=mass, length=length, com_distance=com * length, damping=damping,
+        quadriceps_origin=(arm, height), quadriceps_insertion=(arm, depth),
+        biceps_origin=(-arm, height), biceps_insertion=(-arm, depth),
+    ),
+    mass=st.floats(0.6, 2.4),
+    length=st.floats(0.35, 0.5),
+    com=st.floats(0.4, 0.6),
+    arm=st.floats(0.05, 0.11),
+    height=st.floats(0.06, 0.14),
+    depth=st.floats(0.2, 0.3),
+    damping=st.floats(0.02, 0.06),
+)
+PROPERTY = settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@PROPERTY
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    right=legs,
+    left=legs,
+    amplitude=st.floats(0.5, 4.0),
+    k_pe=st.floats(0.0, 5.0),
+    damping=st.floats(500.0, 5000.0),
+    gain=st.floats(2.0, 4.0),
+)
+def test_hill_signs_hold_across_bodies_muscles_and_amplitudes(seed, right, left, amplitude, k_pe, damping, gain):
+    config = ExperimentConfig(
+        muscle="hill",
+        body=BodyParams(right, left),
+        muscle_params=HillParams(k_pe=k_pe, damping=damping, force_gain=gain),
+        protocol=replace(SHORT, smt_amplitude=amplitude),
+    )
+    _assert_spec_signs(run_experiment(config, seed, reflex=False))
+
+
+@PROPERTY
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    right=legs,
+    left=legs,
+    amplitude=st.floats(0.5, 4.0),
+    stiffness=st.floats(5000.0, 20000.0),
+    cord_damping=st.floats(200.0, 800.0),
+    pretension=st.floats(0.2, 1.0),
+)
+def test_eccerobot_signs_hold_across_bodies_muscles_and_amplitudes(
+    seed, right, left, amplitude, stiffness, cord_damping, pretension
+):
+    config = ExperimentConfig(
+        muscle="eccerobot",
+        body=BodyParams(right, left),
+        muscle_params=EccerobotParams(K=stiffness, D=cord_damping, pretension=pretension),
+        protocol=replace(SHORT, smt_amplitude=amplitude),
+    )
+    _assert_spec_signs(run_experiment(config, seed, reflex=False))
+
+
+# -- Experiment 2 ----------------------------------------------------------------------
+
+
+def test_experiment_2_is_correct_without_perturbations():
+    for seed in range(3):
+        result = experiment_2(0.0, seed, reflex=False)
+        assert result.plan.perturbations == ()
+        _assert_spec_signs(result)
+
+
+def test_experiment_2_fails_for_most_seeds_at_p_one_half():
+    results = [experiment_2(0.5, seed, reflex=False) for seed in range(8)]
+    wrong = [r for r in results if not r.correct]
+    assert len(wrong) >= 5, [r.check.to_dict() for r in results]
+    assert all(r.plan.perturbations for r in results)
+
+
+def test_perturbations_leave_the_twitches_unchanged():
+    calm, busy = experiment_2(0.0, 3, reflex=False), experiment_2(0.5, 3, reflex=False)
+    assert calm.plan.twitches == busy.plan.twitches
+
+
+# -- reflex test -----------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def exp1():
+    return experiment_1(0)
+
+
+def test_reflex_stretch_excites_the_quadriceps_and_inhibits_the_biceps(exp1):
+    rq = ReflexTest.activations(exp1.reflex.recording, "M_RQ")
+    rb = ReflexTest.activations(exp1.reflex.recording, "M_RB")
+    assert rq[0] > 0 > rb[0]
+    assert rq[1] < rq[0]  # the first activation slows the stretch: the next one drops
+    # the reflex really slows the stretch, compared with no controller at all
+    from reflexlite.protocol import reflex_stimulus
+    from reflexlite.simulate import simulate
+
+    passive = simulate(exp1.config.model(), reflex_stimulus("RQ", amplitude=exp1.config.reflex_amplitude))
+    assert exp1.reflex.recording.channel("L_RQ").max() < passive.channel("L_RQ").max()
+
+
+def test_force_ablation_is_reported(exp1):
+    full = ReflexTest.activations(exp1.reflex.recording, "M_RQ")
+    ablated = ReflexTest.activations(exp1.reflex.ablated, "M_RQ")
+    assert full[0] == pytest.approx(ablated[0])  # the first window sees no muscle force yet
+    expected = (full[0] - full[1]) - (ablated[0] - ablated[1])
+    assert exp1.reflex.force_contribution == pytest.approx(expected)
+    assert np.isfinite(exp1.reflex.force_contribution)
+
+
+def test_experiments_are_deterministic():
+    a, b = experiment_2(0.3, 11, reflex=False), experiment_2(0.3, 11, reflex=False)
+    np.testing.assert_array_equal(a.recording.sensor, b.recording.sensor)
+    np.testing.assert_array_equal(a.learner.Q_, b.learner.Q_)
+    assert a.plan.perturbations == b.plan.perturbations
+
+
+def test_result_dict_has_the_connectivity_keys(exp1):
+    d = exp1.to_dict()
+    for key in ("motors", "sensors", "C", "A", "Q", "noise_bounds", "threshold", "max_lag", "check", "reflex"):
+        assert key in d
+    assert d["check"]["correct"] is True
+
+
+def test_bad_experiment_configs_are_rejected():
+    with pytest.raises(ValueError, match="muscle"):
+        ExperimentConfig(muscle="rubber")
+    with pytest.raises(ValueError, match="muscle_params"):
+        ExperimentConfig(muscle="hill", muscle_params=EccerobotParams())
+    with pytest.raises(ValueError, match="p must lie"):
+        experiment_2(1.5)
+    with pytest.raises(ValueError, match="seed"):
+        experiment_1(-1)

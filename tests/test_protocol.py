@@ -1,0 +1,123 @@
+"""The learning-stage protocol: noise phase, twitches, perturbations, reflex stimulus."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from reflexlite.protocol import ProtocolParams, learning_schedule, reflex_stimulus
+from reflexlite.schedule import ACTUATORS, EXTERNAL_ACTUATORS, LEG_ACTUATORS
+
+LEG = [ACTUATORS.index(m) for m in LEG_ACTUATORS]
+EXT = [ACTUATORS.index(m) for m in EXTERNAL_ACTUATORS]
+
+
+def test_default_protocol_is_the_thesis_learning_stage():
+    plan = learning_schedule(seed=0)
+    p = ProtocolParams()
+    assert plan.schedule.duration == pytest.approx(635.0)  # 20 s + 30 x 20.5 s
+    assert plan.rest_until == 20.0
+    assert len(plan.twitches) == 30 and plan.perturbations == ()
+    # noise phase: only leg muscles, small, redrawn every 0.5 s, relaxed at the end
+    t = np.arange(0, 20, 0.05)
+    noise = plan.schedule.level_at(t)
+    assert np.all(noise[:, EXT] == 0)
+    assert 0 < noise[:, LEG].max() <= p.smt_amplitude / 10
+    assert np.all(noise[t >= 19.5] == 0)
+    assert len(np.unique(noise[:, LEG[0]])) > 30
+
+
+def test_twitches_are_one_muscle_at_a_time_at_constant_activation():
+    plan = learning_schedule(seed=4)
+    t = np.arange(20.0, 635.0, 0.01)
+    levels = plan.schedule.level_at(t)
+    active = levels[:, LEG] > 0
+    assert active.sum(axis=1).max() == 1  # never two at once
+    assert set(np.unique(levels[:, LEG])) == {0.0, 2.0}
+    for start, muscle in plan.twitches:
+        col = ACTUATORS.index(muscle)
+        assert plan.schedule.level_at(start + 0.25)[col] == 2.0
+        assert plan.schedule.level_at(start + 0.51)[col] == 0.0
+    # a twitch fraction close to 0.5 s / 20.5 s
+    assert active.any(axis=1).mean() == pytest.approx(0.5 / 20.5, rel=0.02)
+
+
+def test_muscles_are_drawn_uniformly():
+    counts = {m: 0 for m in LEG_ACTUATORS}
+    for seed in range(40):
+        for _, m in learning_schedule(seed=seed).twitches:
+            counts[m] += 1
+    total = sum(counts.values())
+    for m in LEG_ACTUATORS:
+        assert counts[m] / total == pytest.approx(0.25, abs=0.04)
+
+
+def test_same_seed_same_schedule_and_different_seed_different():
+    a, b, c = learning_schedule(seed=7), learning_schedule(seed=7), learning_schedule(seed=8)
+    np.testing.assert_array_equal(a.schedule.levels, b.schedule.levels)
+    assert a.twitches != c.twitches
+
+
+def test_perturbation_rule():
+    p = ProtocolParams(perturbation_probability=1.0)
+    plan = learning_schedule(p, seed=2)
+    assert len(plan.perturbations) == 31  # the noise phase and every twitch slot
+    starts = [s for s, _ in plan.twitches]
+    assert plan.perturbations[0][0] <= 20.0 - 0.5
+    for (t, muscle), twitch in zip(plan.perturbations[1:], starts):
+        assert muscle in EXTERNAL_ACTUATORS
+        assert twitch - 0.5 <= t <= twitch + 0.5  # overlaps its twitch (possibly by nothing)
+        col = ACTUATORS.index(muscle)
+        assert plan.schedule.level_at(t + 0.25)[col] == pytest.approx(1.0)  # half the twitch
+    # rate matches p over many slots
+    hits = sum(len(learning_schedule(replace(p, perturbation_probability=0.2), seed=s).perturbations)
+               for s in range(30))
+    assert hits / (31 * 30) == pytest.approx(0.2, abs=0.04)
+
+
+def test_protocol_parameters_are_honoured():
+    p = ProtocolParams(n_smt=5, smt_amplitude=3.0, smt_duration=1.0, smt_wait=4.0, noise_duration=10.0,
+                       noise_magnitude=0.5)
+    plan = learning_schedule(p, seed=1)
+    assert plan.schedule.duration == pytest.approx(10.0 + 5 * 5.0)
+    assert plan.schedule.levels[:, LEG].max() == 3.0
+    assert plan.schedule.level_at(np.arange(0, 9.5, 0.1))[:, LEG].max() <= 0.5
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"n_smt": 0}, "n_smt"),
+        ({"n_smt": 2.5}, "n_smt"),
+        ({"smt_duration": -0.5}, "smt_duration"),
+        ({"noise_duration": float("nan")}, "noise_duration"),
+        ({"perturbation_probability": 1.5}, "perturbation_probability"),
+        ({"smt_amplitude": 0}, "smt_amplitude"),
+        ({"perturbation_duration": 30.0}, "perturbation_duration"),
+    ],
+)
+def test_bad_protocol_parameters_name_the_field(kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        ProtocolParams(**kwargs)
+
+
+def test_bad_seed():
+    with pytest.raises(ValueError, match="seed"):
+        learning_schedule(seed=-3)
+    with pytest.raises(ValueError, match="seed"):
+        learning_schedule(seed=1.5)
+
+
+def test_reflex_stimulus_stretches_the_chosen_muscle():
+    s = reflex_stimulus("RQ")
+    assert s.duration == 4.0
+    assert s.level_at(1.0)[ACTUATORS.index("RE2")] == 2.0  # Ext2 is behind: stretches the Quadriceps
+    assert s.level_at(0.2).max() == 0 and s.level_at(3.8).max() == 0
+    assert reflex_stimulus("LB").level_at(1.0)[ACTUATORS.index("LE1")] == 2.0
+    ramp = reflex_stimulus("RQ", ramp=1.0, steps=4)
+    assert ramp.level_at(np.array([0.6, 0.8, 1.1, 1.3, 2.0]))[:, ACTUATORS.index("RE2")].tolist() == [
+        0.5, 1.0, 1.5, 2.0, 2.0]
+    with pytest.raises(ValueError, match="muscle"):
+        reflex_stimulus("RE2")
+    with pytest.raises(ValueError, match="total"):
+        reflex_stimulus(start=2.0, duration=3.0, total=4.0)
