@@ -86,7 +86,7 @@ def build_parser():
     learn.add_argument("recording", type=Path, help="recording file (.csv or .npz)")
     learn.add_argument("--rest-until", type=_finite, default=20.0,
                        help="end of the noise-collection phase in s (default 20)")
-    learn.add_argument("--threshold", type=_finite, default=0.1, help="threshold T on C (default 0.1)")
+    learn.add_argument("--threshold", type=_finite, default=0.05, help="threshold T on C (default 0.05)")
     learn.add_argument("--max-lag", type=_non_negative_int, default=5, help="largest lag in samples (default 5)")
     learn.add_argument("--margin", type=_finite, default=1.0, help="noise-band widening factor (default 1)")
     learn.add_argument("--json", type=Path, default=None, help="write connectivity.json-style output here")

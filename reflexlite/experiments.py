@@ -43,10 +43,8 @@ class ExperimentConfig:
     protocol : ProtocolParams
         Learning-stage protocol.
     threshold : float
-        Learner threshold T on the connectivity C (eq. 8). The thesis gives no
-        value; 0.1 separates the weakest true connection we see (a Hill force
-        sensor, C = 0.2: the force jumps at the start of a twitch and then
-        changes within its noise band) from unconnected pairs (C <= 0.02).
+        Learner threshold T on the connectivity C (eq. 8); see
+        :class:`~reflexlite.learner.ConnectivityLearner` for why 0.05.
     max_lag : int
         Largest lag in samples tried by the learner (eq. 7).
     sample_rate : float
@@ -76,7 +74,7 @@ class ExperimentConfig:
 
     muscle: str = "hill"
     protocol: ProtocolParams = field(default_factory=ProtocolParams)
-    threshold: float = 0.1
+    threshold: float = 0.05
     max_lag: int = 5
     sample_rate: float = 20.0
     body: BodyParams = field(default_factory=BodyParams)

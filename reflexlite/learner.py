@@ -387,13 +387,16 @@ class ConnectivityLearner:
 
     Parameters
     ----------
-    threshold : float, default 0.1
+    threshold : float, default 0.05
         Connectivity threshold ``T`` of eq. 8, in ``[0, 1)``: a motor and a
         sensor are connected where ``C > threshold``. The thesis gives no
-        value. In its Experiment 1 the weakest true connection (a Hill force
-        sensor) reaches C = 0.2, because the force jumps at a twitch's start
-        and then moves within its noise band, while unconnected pairs stay at
-        C <= 0.02; 0.1 separates the two.
+        value. The weakest true connection in its experiments is a Hill
+        force sensor: the force follows the activation at once, so it leaves
+        its noise band at a twitch's first sample and then, for a weak
+        force-velocity damping, moves within the band: C is then 1/10 for a
+        10-sample twitch (0.2 with the default damping). Unconnected pairs
+        stay at C <= 0.02 once the legs settle between twitches; 0.05 lies
+        between the two.
     max_lag : int, default 5
         Largest lag in samples (not seconds) searched in eq. 7; at 20 Hz the
         default is 0.25 s.
@@ -437,11 +440,11 @@ class ConnectivityLearner:
 
     Examples
     --------
-    >>> learner = ConnectivityLearner(threshold=0.1).fit(recording)  # doctest: +SKIP
+    >>> learner = ConnectivityLearner(threshold=0.05).fit(recording)  # doctest: +SKIP
     >>> print(learner.table("Q"))  # doctest: +SKIP
     """
 
-    def __init__(self, threshold=0.1, max_lag=5, margin=1.0):
+    def __init__(self, threshold=0.05, max_lag=5, margin=1.0):
         self.threshold = threshold
         self.max_lag = max_lag
         self.margin = margin

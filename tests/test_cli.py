@@ -59,7 +59,7 @@ def test_learn_prints_matrices_and_writes_json(short_recording, tmp_path, suffix
     printed = capsys.readouterr().out
     assert "adjacency A" in printed and "quantified connectivity Q" in printed
     data = json.loads(out.read_text())
-    assert data["threshold"] == 0.1 and data["max_lag"] == 5 and data["rest_until"] == 20.0
+    assert data["threshold"] == 0.05 and data["max_lag"] == 5 and data["rest_until"] == 20.0
     assert np.sign(data["Q"][0][4]) == 1  # L_RQ excites M_RQ
 
 

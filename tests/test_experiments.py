@@ -4,7 +4,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from reflexlite.body import BodyParams, LegParams
@@ -13,11 +13,12 @@ from reflexlite.experiments import ExperimentConfig, ReflexTest, experiment_1, e
 from reflexlite.muscles import EccerobotParams, HillParams
 from reflexlite.protocol import ProtocolParams
 
-#: Shorter learning stages for the property tests: 12 twitches, 12 s waits.
-SHORT = ProtocolParams(n_smt=12, smt_wait=12.0)
+#: Shorter learning stages for the property tests: 16 twitches (4 a muscle on average).
+SHORT = ProtocolParams(n_smt=16)
 
 
 def _assert_spec_signs(result):
+    assert not result.learner.inactive_motors_, "a motor never twitched"
     check = result.check
     assert check.correct, (
         f"{result.name} seed {result.seed}: {check.false_connections} false, "
@@ -54,19 +55,31 @@ def test_expected_tables_differ_only_in_the_antagonist_force():
 
 # -- property tests: bodies, muscles, amplitudes, seeds --------------------------------
 
-legs = st.builds(
-    lambda mass, length, com, arm, height, depth, damping: LegParams(
-        mass=mass, length=length, com_distance=com * length, damping=damping,
+
+
+def _leg(mass, length, com, arm, height, depth, decay):
+    # Joint damping from the swing's decay time 2 I / b: the protocol's 20 s
+    # wait must let the leg settle (decay of 2-4 s: 5-10 time constants).
+    inertia = mass * length**2 / 3
+    return LegParams(
+        mass=mass, length=length, com_distance=com * length, damping=2 * inertia / decay,
         quadriceps_origin=(arm, height), quadriceps_insertion=(arm, depth),
         biceps_origin=(-arm, height), biceps_insertion=(-arm, depth),
-    ),
+    )
+
+
+#: Stated ranges: thigh mass 0.6-2.4 kg, length 0.35-0.5 m, centre of mass at
+#: 40-55 % of it, moment arms 5-11 cm, pelvis points 6-14 cm above the hip,
+#: insertions 20-30 cm down the thigh, swing decay time 2-4 s.
+legs = st.builds(
+    _leg,
     mass=st.floats(0.6, 2.4),
     length=st.floats(0.35, 0.5),
-    com=st.floats(0.4, 0.6),
+    com=st.floats(0.4, 0.55),
     arm=st.floats(0.05, 0.11),
     height=st.floats(0.06, 0.14),
     depth=st.floats(0.2, 0.3),
-    damping=st.floats(0.02, 0.06),
+    decay=st.floats(2.0, 4.0),
 )
 PROPERTY = settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -88,7 +101,9 @@ def test_hill_signs_hold_across_bodies_muscles_and_amplitudes(seed, right, left,
         muscle_params=HillParams(k_pe=k_pe, damping=damping, force_gain=gain),
         protocol=replace(SHORT, smt_amplitude=amplitude),
     )
-    _assert_spec_signs(run_experiment(config, seed, reflex=False))
+    result = run_experiment(config, seed, reflex=False)
+    assume(not result.learner.inactive_motors_)  # 16 random twitches can miss a muscle
+    _assert_spec_signs(result)
 
 
 @PROPERTY
@@ -110,7 +125,9 @@ def test_eccerobot_signs_hold_across_bodies_muscles_and_amplitudes(
         muscle_params=EccerobotParams(K=stiffness, D=cord_damping, pretension=pretension),
         protocol=replace(SHORT, smt_amplitude=amplitude),
     )
-    _assert_spec_signs(run_experiment(config, seed, reflex=False))
+    result = run_experiment(config, seed, reflex=False)
+    assume(not result.learner.inactive_motors_)  # 16 random twitches can miss a muscle
+    _assert_spec_signs(result)
 
 
 # -- Experiment 2 ----------------------------------------------------------------------
@@ -159,7 +176,7 @@ def test_reflex_stretch_excites_the_quadriceps_and_inhibits_the_biceps(exp1):
 def test_force_ablation_is_reported(exp1):
     full = ReflexTest.activations(exp1.reflex.recording, "M_RQ")
     ablated = ReflexTest.activations(exp1.reflex.ablated, "M_RQ")
-    assert full[0] == pytest.approx(ablated[0])  # the first window sees no muscle force yet
+    assert full[0] == pytest.approx(ablated[0], rel=1e-3)  # the first window sees only passive force
     expected = (full[0] - full[1]) - (ablated[0] - ablated[1])
     assert exp1.reflex.force_contribution == pytest.approx(expected)
     assert np.isfinite(exp1.reflex.force_contribution)

@@ -130,7 +130,7 @@ DESIGN = {(0, 0): (-1, 2), (0, 1): (1, 0), (1, 1): (-1, 3), (1, 2): (1, 1)}
 @pytest.fixture(scope="module")
 def fitted():
     rec = synth(DESIGN, 2, 4, seed=1)
-    return rec, ConnectivityLearner().fit(rec)
+    return rec, ConnectivityLearner(threshold=0.5).fit(rec)
 
 
 # --------------------------------------------------------------------------
@@ -291,7 +291,7 @@ def test_recovers_designed_connectivity(fitted):
 
 def test_one_motor_one_sensor():
     design = {(0, 0): (-1, 1)}
-    learner = ConnectivityLearner().fit(synth(design, 1, 1, seed=3))
+    learner = ConnectivityLearner(threshold=0.5).fit(synth(design, 1, 1, seed=3))
     np.testing.assert_array_equal(learner.A_, [[1]])
     np.testing.assert_array_equal(learner.best_lag_, [[1]])
     assert learner.Q_.shape == (1, 1) and 0.4 < learner.Q_[0, 0] <= 0.5
@@ -306,7 +306,7 @@ def test_three_motors_seven_sensors():
         (2, 2): (-1, 4),
         (2, 5): (1, 0),
     }  # sensors 3 and 6 noise only
-    learner = ConnectivityLearner().fit(synth(design, 3, 7, seed=4))
+    learner = ConnectivityLearner(threshold=0.5).fit(synth(design, 3, 7, seed=4))
     assert learner.Q_.shape == (3, 7)
     check_recovered(learner, design, 3, 7)
 
@@ -327,7 +327,7 @@ def test_irregular_sampling():
     rec = synth(DESIGN, 2, 4, seed=6)
     jitter = np.random.default_rng(0).uniform(-0.01, 0.01, rec.n_samples)
     irregular = Recording(rec.time + jitter, rec.motor, rec.sensor, rec.motor_names, rec.sensor_names)
-    learner = ConnectivityLearner().fit(irregular)
+    learner = ConnectivityLearner(threshold=0.5).fit(irregular)
     A, sign, _ = expected(DESIGN, 2, 4)
     np.testing.assert_array_equal(learner.A_, A)
     np.testing.assert_array_equal(learner.sign_matrix(), sign)
@@ -336,14 +336,14 @@ def test_irregular_sampling():
 def test_rest_phase_motor_activity_is_accepted():
     rec = synth(DESIGN, 2, 4, seed=7, rest_activity=True)
     assert np.any(rec.motor[rec.time < 20.0] != 0)
-    check_recovered(ConnectivityLearner().fit(rec), DESIGN, 2, 4)
+    check_recovered(ConnectivityLearner(threshold=0.5).fit(rec), DESIGN, 2, 4)
 
 
 def test_rest_until_is_absolute_time():
     rec = synth(DESIGN, 2, 4, seed=8, t0=100.0)
     with pytest.raises(ValueError, match=r"only 0 samples.*rest_until = 20\.0.*starts at 100\.0"):
-        ConnectivityLearner().fit(rec, rest_until=20.0)
-    check_recovered(ConnectivityLearner().fit(rec, rest_until=120.0), DESIGN, 2, 4)
+        ConnectivityLearner(threshold=0.5).fit(rec, rest_until=20.0)
+    check_recovered(ConnectivityLearner(threshold=0.5).fit(rec, rest_until=120.0), DESIGN, 2, 4)
 
 
 def test_noise_bounds_from_rest_phase_only(fitted):
@@ -365,7 +365,7 @@ def test_noise_bounds_skip_the_undefined_first_derivative():
     motor = np.zeros((n, 1))
     motor[400:410, 0] = 1.0
     drift = 0.01 * time + 1e-4 * np.sin(np.arange(n))
-    learner = ConnectivityLearner().fit(Recording(time, motor, drift[:, None], ["M_a"], ["s"]))
+    learner = ConnectivityLearner(threshold=0.5).fit(Recording(time, motor, drift[:, None], ["M_a"], ["s"]))
     # drift 0.01 per s, wiggle at most 2e-4 per sample = 0.004 per s: the band is [>= 0.006, ...].
     assert learner.noise_min_[0] > 0.005
 
@@ -405,9 +405,9 @@ seeds = st.integers(0, 2**32 - 1)
 @given(seed=seeds, j=st.integers(0, 3), a=st.floats(0.01, 100.0), c=st.floats(-100.0, 100.0))
 def test_positive_scale_and_offset_of_a_sensor_leave_A_and_Q(seed, j, a, c):
     rec = drawn_recording(seed)
-    base = ConnectivityLearner().fit(rec)
+    base = ConnectivityLearner(threshold=0.5).fit(rec)
     for column in (a * rec.sensor[:, j], rec.sensor[:, j] + c):
-        other = ConnectivityLearner().fit(with_sensor(rec, j, column))
+        other = ConnectivityLearner(threshold=0.5).fit(with_sensor(rec, j, column))
         np.testing.assert_array_equal(other.A_, base.A_)
         np.testing.assert_allclose(other.Q_, base.Q_, rtol=1e-7, atol=1e-12)
 
@@ -416,8 +416,8 @@ def test_positive_scale_and_offset_of_a_sensor_leave_A_and_Q(seed, j, a, c):
 @given(seed=seeds, j=st.integers(0, 3))
 def test_negating_a_sensor_flips_its_Q_column(seed, j):
     rec = drawn_recording(seed)
-    base = ConnectivityLearner().fit(rec)
-    flipped = ConnectivityLearner().fit(with_sensor(rec, j, -rec.sensor[:, j]))
+    base = ConnectivityLearner(threshold=0.5).fit(rec)
+    flipped = ConnectivityLearner(threshold=0.5).fit(with_sensor(rec, j, -rec.sensor[:, j]))
     np.testing.assert_array_equal(flipped.A_, base.A_)
     np.testing.assert_array_equal(flipped.best_lag_, base.best_lag_)
     expected_q = base.Q_.copy()
@@ -437,8 +437,8 @@ def test_permuting_channels_permutes_results(seed, sp, mp):
         [rec.motor_names[i] for i in mp],
         [rec.sensor_names[j] for j in sp],
     )
-    base = ConnectivityLearner().fit(rec)
-    other = ConnectivityLearner().fit(perm)
+    base = ConnectivityLearner(threshold=0.5).fit(rec)
+    other = ConnectivityLearner(threshold=0.5).fit(perm)
     assert other.motor_names_ == tuple(rec.motor_names[i] for i in mp)
     assert other.sensor_names_ == tuple(rec.sensor_names[j] for j in sp)
     np.testing.assert_array_equal(other.C_, base.C_[np.ix_(mp, sp)])
@@ -453,7 +453,7 @@ def test_random_designs_are_recovered(seed):
     rng = np.random.default_rng(seed)
     design = random_design(rng, 3, 4)
     rec = synth(design, 3, 4, seed=int(rng.integers(2**32)), twitches_per_motor=4)
-    check_recovered(ConnectivityLearner().fit(rec), design, 3, 4)
+    check_recovered(ConnectivityLearner(threshold=0.5).fit(rec), design, 3, 4)
 
 
 # --------------------------------------------------------------------------
@@ -475,30 +475,30 @@ def small(n_rest=12, n_learn=30, motor_on=True):
 
 def test_not_a_recording():
     with pytest.raises(ValueError, match="recording must be a reflexlite Recording, got dict"):
-        ConnectivityLearner().fit({"time": [0.0]})
+        ConnectivityLearner(threshold=0.5).fit({"time": [0.0]})
 
 
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), "soon", None])
 def test_rest_until_not_finite(bad):
     with pytest.raises(ValueError, match="rest_until must be"):
-        ConnectivityLearner().fit(small(), rest_until=bad)
+        ConnectivityLearner(threshold=0.5).fit(small(), rest_until=bad)
 
 
 def test_too_few_rest_samples():
     rec = small(n_rest=5)  # rest phase = first 5 samples, times 0 .. 0.2
     with pytest.raises(ValueError, match=r"only 5 samples .*rest_until = 0\.25 s.*starts at 0\.0 s"):
-        ConnectivityLearner().fit(rec, rest_until=0.25)
+        ConnectivityLearner(threshold=0.5).fit(rec, rest_until=0.25)
 
 
 def test_no_learning_samples():
     rec = small()
     with pytest.raises(ValueError, match=r"no learning-phase samples.*ends at 2\.05"):
-        ConnectivityLearner().fit(rec, rest_until=100.0)
+        ConnectivityLearner(threshold=0.5).fit(rec, rest_until=100.0)
 
 
 def test_no_motor_active_in_learning_phase():
     with pytest.raises(ValueError, match=r"no motor is active.*rest_until = 0\.6"):
-        ConnectivityLearner().fit(small(motor_on=False), rest_until=0.6)
+        ConnectivityLearner(threshold=0.5).fit(small(motor_on=False), rest_until=0.6)
 
 
 def test_max_lag_not_smaller_than_learning_phase():
@@ -536,7 +536,7 @@ def test_nan_reaches_user_as_value_error():
     sensor = rec.sensor.copy()
     sensor[20, 0] = np.nan
     with pytest.raises(ValueError, match="non-finite"):
-        ConnectivityLearner().fit(Recording(rec.time, rec.motor, sensor, rec.motor_names, rec.sensor_names))
+        ConnectivityLearner(threshold=0.5).fit(Recording(rec.time, rec.motor, sensor, rec.motor_names, rec.sensor_names))
 
 
 def test_constructor_does_not_validate():
@@ -557,7 +557,7 @@ def test_inactive_motor_warns_and_gets_zero_row():
     design = {(0, 0): (-1, 1), (2, 1): (1, 2)}
     rec = synth(design, 3, 3, seed=9, silent=(1,))
     with pytest.warns(RuntimeWarning, match=r"never active.*: M_1;"):
-        learner = ConnectivityLearner().fit(rec)
+        learner = ConnectivityLearner(threshold=0.5).fit(rec)
     assert learner.inactive_motors_ == ("M_1",)
     for attr in ("C_", "A_", "Q_", "best_lag_"):
         np.testing.assert_array_equal(getattr(learner, attr)[1], 0)
@@ -569,7 +569,7 @@ def test_flat_sensor_in_learning_phase():
     rec = small()
     sensor = np.column_stack([rec.sensor[:, 0], np.full(rec.n_samples, 3.0)])
     rec2 = Recording(rec.time, rec.motor, sensor, rec.motor_names, ["s", "flat"])
-    learner = ConnectivityLearner().fit(rec2, rest_until=0.6)
+    learner = ConnectivityLearner(threshold=0.5).fit(rec2, rest_until=0.6)
     assert learner.derivative_scale_[1] == 1.0
     np.testing.assert_array_equal(learner.Q_[:, 1], 0.0)
     np.testing.assert_array_equal(learner.A_[:, 1], 0)
@@ -602,7 +602,7 @@ def test_to_dict_json_round_trip(fitted):
     assert len(back["noise_bounds"]["min"]) == len(back["noise_bounds"]["max"]) == 4
     assert all(lo < 0 < hi for lo, hi in zip(back["noise_bounds"]["min"], back["noise_bounds"]["max"]))
     assert len(back["derivative_scale"]) == 4
-    assert (back["threshold"], back["max_lag"], back["margin"], back["rest_until"]) == (0.1, 5, 1.0, 20.0)
+    assert (back["threshold"], back["max_lag"], back["margin"], back["rest_until"]) == (0.5, 5, 1.0, 20.0)
 
 
 def test_to_dict_reports_parameters_of_the_fit(fitted):
@@ -639,7 +639,7 @@ def test_table_values():
 
 def fitted_for_table():
     rec = synth({(0, 0): (-1, 0)}, 1, 2, seed=10)
-    return rec, ConnectivityLearner().fit(rec)
+    return rec, ConnectivityLearner(threshold=0.5).fit(rec)
 
 
 def test_table_rejects_unknown_kind(fitted):
