@@ -7,16 +7,17 @@ the offending field, so that a user can find the bad value without a traceback.
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
 
 def finite(name, value):
     """Return ``value`` as a float, raising if it is not a finite real number."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {value!r}") from None
+    # numbers only: float() would also take the string "1.2" or True
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    x = float(value)
     if not math.isfinite(x):
         raise ValueError(f"{name} must be finite, got {value!r}")
     return x
@@ -50,6 +51,14 @@ def in_range(name, value, low, high, *, low_open=False, high_open=False):
     return x
 
 
+def integer(name, value, minimum=0):
+    """Return ``value`` as an int, raising unless it is an integer >= ``minimum`` (bools excluded)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
+        what = "a positive" if minimum == 1 else ("a non-negative" if minimum == 0 else f"an >= {minimum}")
+        raise ValueError(f"{name} must be {what} integer, got {value!r}")
+    return int(value)
+
+
 def point(name, value):
     """Return ``value`` as a tuple of two finite floats (a planar point)."""
     try:
@@ -80,6 +89,10 @@ def finite_array(name, value, *, ndim=None, dtype=float):
 
 def choice(name, value, options):
     """Return ``value`` if it is one of ``options``, else raise naming them."""
-    if value not in options:
+    try:
+        known = value in options
+    except TypeError:  # unhashable, e.g. a list
+        known = False
+    if not known:
         raise ValueError(f"{name} must be one of {sorted(options)}, got {value!r}")
     return value

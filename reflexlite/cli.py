@@ -168,13 +168,16 @@ def _run_learn(args, out):
 
     if not args.recording.exists():
         raise ValueError(f"recording {str(args.recording)!r} does not exist")
+    if args.json is not None:  # before any work, so a bad path leaves no output behind
+        if args.json.is_dir():
+            raise ValueError(f"--json {str(args.json)!r} is a directory; give a file name")
+        if not args.json.parent.is_dir():
+            raise ValueError(f"--json: directory {str(args.json.parent)!r} does not exist")
     recording = load_recording(args.recording)
     learner = ConnectivityLearner(threshold=args.threshold, max_lag=args.max_lag, margin=args.margin)
     learner.fit(recording, rest_until=args.rest_until)
     _print_matrices(learner, out)
     if args.json is not None:
-        if args.json.parent and not args.json.parent.is_dir():
-            raise ValueError(f"--json: directory {str(args.json.parent)!r} does not exist")
         _write_json(args.json, learner.to_dict())
         print(f"\nwrote {args.json}", file=out)
 

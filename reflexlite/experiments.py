@@ -29,6 +29,7 @@ from .muscles import EccerobotParams, HillParams, muscle_params
 from .protocol import ProtocolParams, ProtocolPlan, learning_schedule, reflex_stimulus
 from .recording import Recording
 from .reflex import ReflexController
+from .schedule import LEG_ACTUATORS
 from .simulate import simulate
 
 
@@ -88,6 +89,15 @@ class ExperimentConfig:
         check.choice("muscle", self.muscle, {"hill", "eccerobot"})
         if not isinstance(self.protocol, ProtocolParams):
             raise ValueError(f"protocol must be a ProtocolParams, got {type(self.protocol).__name__}")
+        if not isinstance(self.body, BodyParams):
+            raise ValueError(f"body must be a BodyParams, got {type(self.body).__name__}")
+        if self.muscle_params is not None and not isinstance(self.muscle_params, (HillParams, EccerobotParams)):
+            raise ValueError(
+                f"muscle_params must be a HillParams or EccerobotParams, got {type(self.muscle_params).__name__}"
+            )
+        check.in_range("threshold", self.threshold, 0.0, 1.0, high_open=True)
+        check.integer("max_lag", self.max_lag, minimum=0)
+        check.choice("reflex_muscle", self.reflex_muscle, set(LEG_ACTUATORS))
         if self.muscle_params is not None and self.muscle_params.name != self.muscle:
             raise ValueError(
                 f"muscle_params is a {self.muscle_params.name} record but muscle is {self.muscle!r}"

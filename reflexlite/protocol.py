@@ -90,9 +90,7 @@ class ProtocolParams:
         if self.noise_magnitude is not None:
             set_(self, "noise_magnitude", check.non_negative("noise_magnitude", self.noise_magnitude))
         set_(self, "noise_step", check.positive("noise_step", self.noise_step))
-        if isinstance(self.n_smt, bool) or not isinstance(self.n_smt, (int, np.integer)) or self.n_smt < 1:
-            raise ValueError(f"n_smt must be a positive integer, got {self.n_smt!r}")
-        set_(self, "n_smt", int(self.n_smt))
+        set_(self, "n_smt", check.integer("n_smt", self.n_smt, minimum=1))
         set_(self, "smt_amplitude", check.positive("smt_amplitude", self.smt_amplitude))
         set_(self, "smt_duration", check.positive("smt_duration", self.smt_duration))
         set_(self, "smt_wait", check.positive("smt_wait", self.smt_wait))
@@ -104,11 +102,16 @@ class ProtocolParams:
         if self.perturbation_duration is not None:
             set_(self, "perturbation_duration",
                  check.positive("perturbation_duration", self.perturbation_duration))
-            if self.perturbation_duration > min(self.noise_duration, self.smt_wait):
-                raise ValueError(
-                    f"perturbation_duration {self.perturbation_duration} s must fit in the noise "
-                    f"phase ({self.noise_duration} s) and in a wait ({self.smt_wait} s)"
-                )
+        if self.perturbation_probability > 0 and self.perturbation_length > min(self.noise_duration, self.smt_wait):
+            raise ValueError(
+                f"perturbation_duration {self.perturbation_length} s must fit in the noise "
+                f"phase ({self.noise_duration} s) and in a wait ({self.smt_wait} s)"
+            )
+        if self.noise_duration < 2 * self.noise_step:
+            raise ValueError(
+                f"noise_duration {self.noise_duration} s must hold at least two noise steps of "
+                f"{self.noise_step} s (the last one is relaxed)"
+            )
 
     # Defaults resolved on use, so dataclasses.replace(params, smt_amplitude=...) stays consistent.
     @property
@@ -216,9 +219,7 @@ def learning_schedule(params=None, seed=0):
 
 
 def _seed(seed):
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    return int(seed)
+    return check.integer("seed", seed, minimum=0)
 
 
 def _add_pulse(schedule, muscle, start, duration, level):
@@ -268,8 +269,7 @@ def reflex_stimulus(muscle="RQ", amplitude=2.0, start=0.5, ramp=0.0, duration=3.
     check.non_negative("ramp", ramp)
     check.positive("duration", duration)
     check.positive("total", total)
-    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
-        raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    check.integer("steps", steps, minimum=1)
     if ramp >= duration:
         raise ValueError(f"ramp ({ramp} s) must be shorter than duration ({duration} s)")
     if start + duration > total:

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _validate as check
 from .model import MOTOR_NAMES, SENSOR_NAMES
 
 
@@ -55,14 +56,11 @@ class ReflexController:
                  sensor_names=SENSOR_NAMES, motor_names=MOTOR_NAMES):
         if not hasattr(learner, "Q_"):
             raise ValueError("learner must be a fitted ConnectivityLearner (call fit first)")
-        if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or window < 1:
-            raise ValueError(f"window must be a positive integer, got {window!r}")
-        self.sample_rate = float(sample_rate)
-        if not np.isfinite(self.sample_rate) or self.sample_rate <= 0:
-            raise ValueError(f"sample_rate must be positive, got {sample_rate!r}")
-        self.window = int(window)
+        self.window = check.integer("window", window, minimum=1)
+        self.sample_rate = check.positive("sample_rate", sample_rate)
         self.use_force = bool(use_force)
-        self.gain = float(gain)
+        # a negative gain would silently turn every reflex around
+        self.gain = check.positive("gain", gain)
         sensor_names, motor_names = tuple(sensor_names), tuple(motor_names)
         missing = [s for s in learner.sensor_names_ if s not in sensor_names]
         if missing:

@@ -101,7 +101,9 @@ class Schedule:
             except (TypeError, ValueError):
                 raise ValueError(f"segments[{k}] must be a (duration, levels) pair, got {seg!r}") from None
             durations.append(check.positive(f"segments[{k}] duration", duration))
-            for name, value in dict(mapping).items():
+            if not isinstance(mapping, dict):
+                raise ValueError(f"segments[{k}] levels must be a dict {{muscle: level}}, got {mapping!r}")
+            for name, value in mapping.items():
                 levels[k, _actuator_index(name)] = check.finite(f"segments[{k}] level of {name}", value)
         return cls(np.concatenate([[0.0], np.cumsum(durations)]), levels)
 

@@ -13,10 +13,11 @@ force, which follows its activation instantly: a twitch that starts at
 ``t_k`` shows in the motor column at sample ``k`` and in the force from
 sample ``k + 1``.
 
-Closed loop. A ``controller(t, sensors)`` is called at every sample with the
-sensor row just read; it returns the four leg-motor commands for the next
-sample interval, which replace the schedule's leg-muscle levels (the external
-muscles keep following the schedule).
+Closed loop. A ``controller(t, sensors)`` is called at every sample but the
+last (after which nothing is applied) with the sensor row just read; it
+returns the four leg-motor commands for the next sample interval, which
+replace the schedule's leg-muscle levels (the external muscles keep following
+the schedule).
 """
 
 from __future__ import annotations
@@ -161,7 +162,9 @@ def simulate(
 
     record(slice(0, 1), y[:, None], levels)  # sample 0: the initial state
     for a, b in zip(bounds[:-1], bounds[1:]):
-        levels = schedule.level_at(a).copy()
+        # the midpoint: a break snapped onto a sample just below it must not
+        # pick up the previous interval's level
+        levels = schedule.level_at(0.5 * (a + b)).copy()
         k = first_sample_after(a, strict=False)
         if controller is not None and k < n_samples and t_samples[k] == a:
             command = _command(controller(float(a), sensor[k].copy()), k)
@@ -205,7 +208,10 @@ def _snap(bounds, t_samples, duration):
 
 
 def _command(value, k):
-    cmd = np.asarray(value, dtype=float)
+    try:
+        cmd = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"controller must return {len(LEG_ACTUATORS)} numbers, got {value!r} at sample {k}") from None
     if cmd.shape != (len(LEG_ACTUATORS),):
         raise ValueError(
             f"controller must return {len(LEG_ACTUATORS)} leg-motor commands "

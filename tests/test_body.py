@@ -70,6 +70,8 @@ def test_default_inertia_is_a_uniform_rod_and_follows_replaced_fields():
     [
         ({"mass": -1.0}, "mass"),
         ({"mass": float("nan")}, "mass"),
+        ({"mass": "1.2"}, "mass"),
+        ({"mass": True}, "mass"),
         ({"length": 0.0}, "length"),
         ({"length": float("inf")}, "length"),
         ({"com_distance": -0.1}, "com_distance"),

@@ -95,6 +95,8 @@ def bad_inputs(tmp_path, short_recording):
         "negative max lag": ["learn", rec, "--max-lag", "-2"],
         "rest-until past the end": ["learn", rec, "--rest-until", "1e6"],
         "json into missing folder": ["learn", rec, "--json", str(tmp_path / "no" / "dir" / "c.json")],
+        "json is a directory": ["learn", rec, "--json", str(tmp_path)],
+        "rest-until not a number": ["learn", rec, "--rest-until", "nan"],
         "unknown experiment": ["experiment", "4", "--out", str(tmp_path / "x")],
         "missing --out": ["experiment", "1"],
         "p outside [0, 1]": ["experiment", "2", "--p", "1.5", "--out", str(tmp_path / "x")],
@@ -113,6 +115,7 @@ def test_bad_inputs_exit_2_with_one_line(tmp_path, short_recording, capsys):
         captured = capsys.readouterr()
         lines = captured.err.strip().splitlines()
         assert code == 2, label
+        assert captured.out == "", label  # nothing printed before the error
         assert len(lines) == 1 and lines[0].startswith("reflexlite: error:"), (label, captured.err)
         assert "Traceback" not in captured.err
     # nothing half-written: no json anywhere and no stray directory

@@ -81,7 +81,7 @@ legs = st.builds(
     depth=st.floats(0.2, 0.3),
     decay=st.floats(2.0, 4.0),
 )
-PROPERTY = settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+PROPERTY = settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 @PROPERTY
@@ -90,7 +90,7 @@ PROPERTY = settings(max_examples=8, deadline=None, suppress_health_check=[Health
     right=legs,
     left=legs,
     amplitude=st.floats(0.5, 4.0),
-    k_pe=st.floats(0.0, 5.0),
+    k_pe=st.floats(0.2, 5.0),
     damping=st.floats(500.0, 5000.0),
     gain=st.floats(2.0, 4.0),
 )
@@ -173,13 +173,21 @@ def test_reflex_stretch_excites_the_quadriceps_and_inhibits_the_biceps(exp1):
     assert exp1.reflex.recording.channel("L_RQ").max() < passive.channel("L_RQ").max()
 
 
+def _first_two_commands(recording, motor="M_RQ", window=5):
+    # straight from the motor trace: the first nonzero command and the one held after it
+    x = recording.channel(motor)
+    k = int(np.flatnonzero(x)[0])
+    assert np.all(x[k:k + window] == x[k])  # held for a whole window
+    return x[k], x[k + window]
+
+
 def test_force_ablation_is_reported(exp1):
-    full = ReflexTest.activations(exp1.reflex.recording, "M_RQ")
-    ablated = ReflexTest.activations(exp1.reflex.ablated, "M_RQ")
+    full = _first_two_commands(exp1.reflex.recording)
+    ablated = _first_two_commands(exp1.reflex.ablated)
     assert full[0] == pytest.approx(ablated[0], rel=1e-3)  # the first window sees only passive force
+    assert full[1] != ablated[1]  # the force sensors change the second command
     expected = (full[0] - full[1]) - (ablated[0] - ablated[1])
     assert exp1.reflex.force_contribution == pytest.approx(expected)
-    assert np.isfinite(exp1.reflex.force_contribution)
 
 
 def test_experiments_are_deterministic():
@@ -205,3 +213,11 @@ def test_bad_experiment_configs_are_rejected():
         experiment_2(1.5)
     with pytest.raises(ValueError, match="seed"):
         experiment_1(-1)
+    with pytest.raises(ValueError, match="body"):
+        ExperimentConfig(body="x")
+    with pytest.raises(ValueError, match="muscle_params"):
+        ExperimentConfig(muscle_params="hill")
+    with pytest.raises(ValueError, match="reflex_muscle"):
+        ExperimentConfig(reflex_muscle="RE2")
+    with pytest.raises(ValueError, match="threshold"):
+        ExperimentConfig(threshold=-0.1)

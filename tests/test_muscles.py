@@ -88,6 +88,7 @@ def test_hill_laws_take_arrays_and_scalars_alike():
         ({"force_gain": 0}, "force_gain"),
         ({"damping": float("nan")}, "damping"),
         ({"rest_fraction": 0}, "rest_fraction"),
+        ({"rest_fraction": 1.5}, "rest_fraction"),
         ({"force_velocity": "cubic"}, "force_velocity"),
         ({"eccentric_max": 0.5}, "eccentric_max"),
     ],

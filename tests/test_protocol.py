@@ -93,7 +93,10 @@ def test_protocol_parameters_are_honoured():
         ({"noise_duration": float("nan")}, "noise_duration"),
         ({"perturbation_probability": 1.5}, "perturbation_probability"),
         ({"smt_amplitude": 0}, "smt_amplitude"),
-        ({"perturbation_duration": 30.0}, "perturbation_duration"),
+        ({"perturbation_duration": 30.0, "perturbation_probability": 0.1}, "perturbation_duration"),
+        ({"noise_duration": 0.2, "perturbation_probability": 1.0}, "perturbation_duration"),
+        ({"noise_step": 20.0}, "noise_duration"),
+        ({"n_smt": True}, "n_smt"),
     ],
 )
 def test_bad_protocol_parameters_name_the_field(kwargs, field):

@@ -107,10 +107,11 @@ def test_static_equilibrium_matches_root_finder(levels):
     np.testing.assert_allclose(model.equilibrium(a)[[0, 2]], rec.sensor[-1, -4:][[0, 2]], atol=1e-6)
 
 
-@pytest.mark.parametrize("muscle, bound_f, bound_l", [(HillParams(), 1e-4, 1e-6), (EccerobotParams(), 1e-3, 1e-7)])
+@pytest.mark.parametrize("muscle, bound_f, bound_l", [(HillParams(), 5e-5, 2e-7), (EccerobotParams(), 1e-5, 1e-8)])
 def test_tightening_rtol_changes_sensors_by_less_than_bound(muscle, bound_f, bound_l):
     # Stated bounds: at the default tolerances, sampled forces are good to
-    # 1e-4 N (Hill) / 1e-3 N (ECCEROBOT) and lengths to 1e-6 / 1e-7 m.
+    # 5e-5 N (Hill) / 1e-5 N (ECCEROBOT) and lengths to 2e-7 / 1e-8 m
+    # (measured: 8e-6 N, 2e-8 m; 5e-7 N, 2e-10 m).
     model = HipModel(muscle=muscle)
     coarse = simulate(model, TWITCHES)
     fine = simulate(model, TWITCHES, rtol=coarse.metadata["solver"]["rtol"] / 1000, atol=1e-12)
@@ -149,6 +150,18 @@ def test_switch_times_off_the_sample_grid():
     # with a finer-tolerance run as the reference
     fine = simulate(HipModel(), sched, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(rec.sensor, fine.sensor, atol=1e-4)
+
+
+def test_breaks_rounded_next_to_a_sample_keep_their_own_level():
+    # 0.1 + 0.05 = 0.15000000000000002 in floating point: the break sits just
+    # above the sample at 0.15 and is snapped onto it
+    sched = Schedule.from_segments([(0.1, {}), (0.05, {"RQ": 2.0}), (0.7, {"RQ": 5.0}), (1.0, {})])
+    assert sched.breaks[2] != 0.15
+    rec = simulate(HipModel(), sched)
+    np.testing.assert_array_equal(rec.channel("M_RQ")[:18], [0, 0, 2] + [5] * 14 + [0])
+    # the same as with the breaks written exactly
+    exact = Schedule(np.array([0.0, 0.1, 0.15, 0.85, 1.85]), sched.levels)
+    np.testing.assert_allclose(rec.sensor, simulate(HipModel(), exact).sensor, atol=1e-6)
 
 
 def test_a_twitch_has_the_thesis_magnitudes():

@@ -67,27 +67,30 @@ def fig8_connectivity(learner, fig=None, *, title="Quantified Adjacency Matrix")
     return fig
 
 
-def fig9_reflex_response(reflex, fig=None, *, load="F_RE2"):
-    """Figure 9: reflex response to an external stretch of the right Quadriceps.
+def fig9_reflex_response(reflex, fig=None):
+    """Figure 9: reflex response to an external stretch of a leg muscle (the right Quadriceps).
 
-    Panels, top to bottom: the external load (N), ``L_RQ`` (cm), ``F_RQ`` (N),
-    ``M_RQ`` and ``M_RB``; the dashed lines repeat the response without the
-    force sensors.
+    Panels, top to bottom: the external load (N), the stretched muscle's
+    length (cm) and force (N), its motor command and its antagonist's; the
+    dashed lines repeat the response without the force sensors.
 
     Parameters
     ----------
     reflex : ReflexTest
     fig : matplotlib.figure.Figure, optional
-    load : str
-        Channel holding the external load.
 
     Returns
     -------
     Figure
     """
+    from ..expected import ANTAGONIST
+
     fig = new_figure((6, 8)) if fig is None else fig
-    rows = [(load, "Load (N)", 1.0), ("L_RQ", "$L_{RQ}$ (cm)", 100.0), ("F_RQ", "$F_{RQ}$ (N)", 1.0),
-            ("M_RQ", "$M_{RQ}$", 1.0), ("M_RB", "$M_{RB}$", 1.0)]
+    m = reflex.stretched
+    load = f"F_{m[0]}E{2 if m[1] == 'Q' else 1}"  # Ext2 stretches a Quadriceps, Ext1 a Biceps
+    rows = [(load, "Load (N)", 1.0), (f"L_{m}", subscript(f"L_{m}") + " (cm)", 100.0),
+            (f"F_{m}", subscript(f"F_{m}") + " (N)", 1.0), (f"M_{m}", subscript(f"M_{m}"), 1.0),
+            (f"M_{ANTAGONIST[m]}", subscript(f"M_{ANTAGONIST[m]}"), 1.0)]
     axes = fig.subplots(len(rows), 1, sharex=True)
     for ax, (name, label, scale) in zip(axes, rows):
         ax.plot(reflex.recording.time, scale * reflex.recording.channel(name), color="tab:blue",
@@ -95,7 +98,7 @@ def fig9_reflex_response(reflex, fig=None, *, load="F_RE2"):
         ax.plot(reflex.ablated.time, scale * reflex.ablated.channel(name), color="tab:orange", ls="--",
                 label="without force sensors")
         ax.set_ylabel(label)
-    axes[0].set_title("Quadriceps Femoris Reaction")
+    axes[0].set_title(("Quadriceps" if m[1] == "Q" else "Biceps") + " Femoris Reaction")
     axes[0].legend(fontsize=7, loc="lower right")
     axes[-1].set_xlabel("Time (s)")
     return fig

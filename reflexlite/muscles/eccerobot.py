@@ -28,7 +28,10 @@ switched smoothly on the sign of the motor's mechanical power. Back-driven,
 the motor's friction and inertia appear ``1/eta^2`` (about 108) times larger at
 the spool: with zero current, the holding friction is about 1 N m at the
 spool, some 200 N of line force, so an external pull does not unwind it.
-Coulomb friction uses the smooth sign ``x / sqrt(x^2 + eps^2)``.
+Coulomb friction uses the smooth sign ``x / sqrt(x^2 + eps^2)``, which is
+zero at standstill: instead of sticking, a loaded spool creeps. At the
+default ``eps`` a 50 N pull pays out about 6 um of line per second; relaxed
+under its own 0.5 N pretension a spool gives up about 20% of it over 600 s.
 
 Input mapping. The activation is the motor current command:
 ``i = amps_per_activation * alpha`` (a current-controlled drive; the

@@ -50,13 +50,16 @@ class HillParams:
     Parameters
     ----------
     k_pe : float
-        Passive stiffness ``K_PE`` in N/m (Table 4.1: 1).
+        Passive stiffness ``K_PE`` in N/m (Table 4.1: 1). With 0 a relaxed
+        muscle carries no force at all (allowed for tests of the bare body).
     force_gain : float
         Isometric force per unit of activation, ``g``, in N.
     damping : float
         Force-velocity constant ``C``: s^2/m^2 for the quadratic reading, s/m
         for the hyperbolic one. Default: Table 4.1's ``10^6`` converted as
-        explained in the module docstring (2500 s^2/m^2).
+        explained in the module docstring (2500 s^2/m^2). The hyperbolic
+        reading needs its own value: 2500 s/m there halves the force at
+        0.4 mm/s and all but freezes a twitch; 50 s/m halves it at 2 cm/s.
     rest_fraction : float
         Passive rest length ``l0`` as a fraction of the muscle's length with
         the leg hanging straight down. Below 1, the passive spring is always a
@@ -79,7 +82,9 @@ class HillParams:
         set_(self, "k_pe", check.non_negative("k_pe", self.k_pe))
         set_(self, "force_gain", check.positive("force_gain", self.force_gain))
         set_(self, "damping", check.non_negative("damping", self.damping))
-        set_(self, "rest_fraction", check.positive("rest_fraction", self.rest_fraction))
+        # below 1, so the passive spring is stretched at rest: the muscle never goes slack
+        set_(self, "rest_fraction",
+             check.in_range("rest_fraction", self.rest_fraction, 0.0, 1.0, low_open=True, high_open=True))
         check.choice("force_velocity", self.force_velocity, {"quadratic", "hyperbolic"})
         set_(self, "eccentric_max", check.in_range("eccentric_max", self.eccentric_max, 1.0, 1e6))
 
