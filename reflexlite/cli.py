@@ -5,13 +5,15 @@
     reflexlite experiment {1,2,3} [--seed N] [--p P] --out DIR [--no-figures]
     reflexlite learn RECORDING.{csv,npz} [--rest-until S] [--threshold T]
                      [--max-lag L] [--margin M] [--json OUT]
+    reflexlite sweep --out OUT [--p LIST] [--seeds N] [--threshold LIST] ...
 
 ``experiment`` runs one of the thesis's experiments and writes
 ``DIR/recording.npz`` (the learning stage), ``DIR/connectivity.json``,
 ``DIR/reflex_test.npz`` and ``DIR/reflex_test_without_force.npz`` (the
 reflex test's traces) and, unless ``--no-figures``, PNG figures; it prints
 the labelled A and Q matrices. ``learn`` fits the learner to any recording
-in the CSV/NPZ format of :mod:`reflexlite.recording`.
+in the CSV/NPZ format of :mod:`reflexlite.recording`. ``sweep`` runs
+Experiment 2 over a grid of parameters and seeds (see :mod:`reflexlite.sweep`).
 
 Exit status 0 on success; on bad input one line on stderr and status 2. Every
 file is written atomically: it is complete or absent.
@@ -90,7 +92,55 @@ def build_parser():
     learn.add_argument("--max-lag", type=_non_negative_int, default=5, help="largest lag in samples (default 5)")
     learn.add_argument("--margin", type=_finite, default=1.0, help="noise-band widening factor (default 1)")
     learn.add_argument("--json", type=Path, default=None, help="write connectivity.json-style output here")
+
+    _add_sweep_parser(sub)
     return parser
+
+
+_SWEEP_EPILOG = """\
+A LIST is comma separated; each item a number or start:stop:step (stop
+included), e.g. --p 0:1:0.05 or --threshold 0.02,0.05,0.1. Every run is kept in
+OUT/runs/<key>.json as it finishes: rerunning a command computes only the
+missing runs (Ctrl-C exits with status 130 and keeps what finished); runs that
+raised are recorded with their error and retried only with --retry-errors.
+OUT/results.csv (one row per run) and OUT/summary.csv (success rate and
+Wilson 95% interval per grid point) are rebuilt at the end.
+
+Sensitivity study (threshold T, maxLag, noise-phase magnitude; 180 runs):
+  reflexlite sweep --p 0 --threshold 0.02,0.05,0.1,0.2 --max-lag 2,5,10 \\
+      --noise-magnitude 0.1,0.5,1.0 --seeds 5 --out sens
+
+Exit status: 0 all runs fine, 1 some runs recorded errors, 2 bad input, 130 Ctrl-C.
+"""
+
+
+def _add_sweep_parser(sub):
+    sweep = sub.add_parser(
+        "sweep", help="sweep Experiment 2 over p, seeds and other parameters (resumable)",
+        description="Experiment 2 over a grid of parameters x seeds; one row per run in OUT/results.csv.",
+        epilog=_SWEEP_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sweep.add_argument("--out", type=Path, required=True, help="output directory")
+    sweep.add_argument("--p", metavar="LIST", default=None,
+                       help="perturbation probabilities (default 0:1:0.05)")
+    sweep.add_argument("--seeds", metavar="N", default="20", help="seeds 0..N-1 (default 20)")
+    for option, help_ in (
+        ("--muscle", "muscle models, from hill,eccerobot (default hill)"),
+        ("--threshold", "learner thresholds T (default 0.05)"),
+        ("--max-lag", "largest lags in samples (default 5)"),
+        ("--n-smt", "numbers of twitches (default 30)"),
+        ("--smt-amplitude", "twitch activations (default 2)"),
+        ("--smt-wait", "rests after a twitch in s (default 20)"),
+        ("--noise-magnitude", "noise-phase activation bounds (default smt-amplitude / 10)"),
+        ("--perturbation-amplitude", "perturbation activations (default smt-amplitude / 2)"),
+    ):
+        sweep.add_argument(option, metavar="LIST", default=None, help=help_)
+    engine = sweep.add_mutually_exclusive_group()
+    engine.add_argument("--workers", type=_non_negative_int, default=None,
+                        help="local worker processes (default: all cores; 1: serial)")
+    engine.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="run on this Dask distributed scheduler, e.g. tcp://127.0.0.1:8786")
+    sweep.add_argument("--retry-errors", action="store_true", help="recompute runs that recorded an error")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar or status lines")
 
 
 def _write_atomic(path, write):
@@ -182,6 +232,34 @@ def _run_learn(args, out):
         print(f"\nwrote {args.json}", file=out)
 
 
+def _run_sweep(args, out):
+    """The ``sweep`` subcommand; returns the exit status."""
+    from . import sweep
+
+    if args.workers == 0:
+        raise ValueError("--workers must be at least 1")
+    specs = {name: getattr(args, name) for name in sweep.PARAMETERS if getattr(args, name) is not None}
+    grid = sweep.make_grid(seeds=args.seeds, **specs)
+    log = (lambda message: None) if args.quiet else (lambda message: print(message, file=out, flush=True))
+    try:
+        rows = sweep.run_sweep(grid, args.out, workers=args.workers, scheduler=args.scheduler,
+                               retry_errors=args.retry_errors, progress=False if args.quiet else None, log=log)
+    except KeyboardInterrupt as exc:
+        message = str(exc) if isinstance(exc, sweep.SweepInterrupted) else "interrupted"
+        print(f"reflexlite: {message}; rerun the same command to resume", file=sys.stderr)
+        return 130
+    report = rows.report
+    columns = grid.swept or ["p"]
+    print(sweep.format_summary(sweep.summarize(rows, by=columns), columns), file=out)
+    print(f"wrote {args.out / 'results.csv'} ({len(rows)} rows: {report.reused} reused, "
+          f"{report.computed} computed on {report.engine or 'no engine'}) in {report.wall_time:.1f} s", file=out)
+    if report.errors or report.lost:
+        print(f"reflexlite: {report.errors} of {report.total} runs recorded errors (see the error column of "
+              f"results.csv), {report.lost} lost", file=sys.stderr)
+        return 1
+    return 0
+
+
 def main(argv=None):
     """Entry point of the ``reflexlite`` console script; returns the exit status."""
     import warnings
@@ -191,8 +269,11 @@ def main(argv=None):
         args = parser.parse_args(argv)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", RuntimeWarning)
+            status = 0
             if args.command == "experiment":
                 _run_experiment(args, sys.stdout)
+            elif args.command == "sweep":
+                status = _run_sweep(args, sys.stdout)
             else:
                 _run_learn(args, sys.stdout)
         for w in caught:  # one line each, not Python's two-line warning format
@@ -207,7 +288,7 @@ def main(argv=None):
         message = " ".join(str(exc).split())  # one line, whatever the exception held
         print(f"reflexlite: error: {message}", file=sys.stderr)
         return 2
-    return 0
+    return status
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -124,6 +124,12 @@ class HipModel:
     def __repr__(self):
         return f"HipModel(muscle={self.muscle_name!r}, n_states={self.n_states})"
 
+    def __getstate__(self):
+        # the generated right-hand sides (see _compile_rhs) do not pickle; they are rebuilt on use
+        state = self.__dict__.copy()
+        state.pop("_rhs_cache", None)
+        return state
+
     # -- dynamics -----------------------------------------------------------------------
 
     def _activations(self, activation):
@@ -141,7 +147,13 @@ class HipModel:
         """Right-hand side ``f(t, y)`` for fixed activations of all eight muscles.
 
         Written with scalar arithmetic on Python floats: with a dozen states,
-        that is several times faster than small-array NumPy.
+        that is several times faster than small-array NumPy. The function is
+        generated for this model and these activations (every muscle law
+        inlined, every parameter a constant, the contractile term of relaxed
+        Hill muscles left out: it is exactly 0), with the same floating-point
+        operations in the same order as the muscle laws in
+        :mod:`reflexlite.muscles`, so it returns the same numbers as
+        :meth:`rhs_reference`, the plain loop over the laws.
 
         Parameters
         ----------
@@ -152,6 +164,14 @@ class HipModel:
         -------
         callable
             ``f(t, y) -> list`` of state derivatives, for :func:`scipy.integrate.solve_ivp`.
+        """
+        a = self._activations(activation)
+        return _compile_rhs(self, a)
+
+    def rhs_reference(self, activation):
+        """The right-hand side as a plain loop over the muscle laws (slow; for tests).
+
+        Same signature and result as :meth:`rhs`.
         """
         a = self._activations(activation)
         g = self.body.gravity
@@ -292,3 +312,138 @@ class HipModel:
     def rest_state(self):
         """All muscles relaxed and the legs at rest under gravity."""
         return self.equilibrium()
+
+
+# -- the generated right-hand side --------------------------------------------------------
+#
+# HipModel.rhs returns a function generated for the model: one straight-line
+# Python function per pattern of active Hill muscles, with every parameter a
+# literal and every muscle law inlined. The profile of the plain loop
+# (rhs_reference) showed 70% of the simulator's time in the right-hand side,
+# most of it in calls (_path, force, hill_force, contractile_force, _relu);
+# the generated function makes none. Every expression keeps the operation
+# order of the law it inlines (body._path, muscles.hill.hill_force,
+# muscles.eccerobot.cord_force / spool_acceleration), so its results equal
+# the reference's.
+
+
+def _lit(x):
+    """A float as a source literal that reads back exactly."""
+    return f"({float(x)!r})"
+
+
+def _hill_lines(k, slot, active, out):
+    p, l0 = slot.law.params, slot.law.rest_length
+    pe = f"{_lit(p.k_pe)} * (L{k} - {_lit(l0)})"
+    if not active:  # F_CE = 0 / (...) = 0 exactly, and 0.0 + F_PE == F_PE
+        out.append(f"F{k} = {pe}")
+    elif p.force_velocity == "quadratic":
+        out.append(f"sp{k} = dL{k} * w")
+        out.append(f"F{k} = ag{k} / (1.0 + {_lit(p.damping)} * sp{k} * sp{k}) + {pe}")
+    else:
+        floor = 1.0 / p.eccentric_max
+        out.append(f"sp{k} = dL{k} * w")
+        out.append(f"d{k} = 1.0 - {_lit(p.damping)} * sp{k} - {_lit(floor)}")
+        out.append(f"F{k} = ag{k} / ({_lit(floor)} + (d{k} if d{k} > 0.0 else 0.0)) + {pe}")
+    out.append(f"if not F{k} > 0.0: F{k} = 0.0")
+
+
+def _ecc_lines(k, slot, out, derivs):
+    p, o = slot.law.params, slot.offset
+    driven = 1.0 / p.eta if p.driven_efficiency is None else p.driven_efficiency
+    out += [
+        f"st{k} = L{k} - {_lit(slot.law.free_length)} + {_lit(p.r)} * y{o}",
+        f"fc{k} = {_lit(p.K)} * st{k} + {_lit(p.D)} * (dL{k} * w + {_lit(p.r)} * y{o + 1})",
+        f"F{k} = fc{k} if (fc{k} > 0.0 and st{k} > 0.0) else 0.0",
+        f"sg{k} = y{o + 1} / (y{o + 1} * y{o + 1} + {_lit(p.friction_smoothing * p.friction_smoothing)}) ** 0.5",
+        f"mt{k} = kti{k} - {_lit(p.mu_M * p.N)} * y{o + 1} - {_lit(p.tau_CM)} * sg{k}",
+        f"pw{k} = mt{k} * {_lit(p.N)} * y{o + 1}",
+        f"dr{k} = 0.5 + 0.5 * (pw{k} / (pw{k} * pw{k} + {_lit(p.power_smoothing * p.power_smoothing)}) ** 0.5)",
+        f"ef{k} = dr{k} * {_lit(p.eta)} + (1.0 - dr{k}) * {_lit(driven)}",
+        f"ac{k} = ({_lit(p.N)} * ef{k} * mt{k} - {_lit(p.mu_G)} * y{o + 1} - {_lit(p.tau_CG)} * sg{k} "
+        f"- {_lit(p.r)} * F{k}) / ({_lit(p.J_G)} + ef{k} * {_lit(p.N)} * {_lit(p.N)} * {_lit(p.J_M)})",
+    ]
+    derivs[o], derivs[o + 1] = f"y{o + 1}", f"ac{k}"
+
+
+def _leg_states(model, leg):
+    """Indices of the ODE states of one leg: its angle and speed, then its actuators' states."""
+    idx = [2 * leg, 2 * leg + 1]
+    for s in model._slots:
+        if s.leg == leg:
+            idx += range(s.offset, s.offset + s.law.n_states)
+    return idx
+
+
+def _rhs_source(model, active, legs=(0, 1)):
+    """Source of ``make(a) -> f(t, y)`` for one pattern of active Hill muscles.
+
+    ``legs`` selects the legs (0 right, 1 left) whose states ``f`` takes and
+    returns, in the order of :func:`_leg_states`; the default is the whole
+    model in its state order. The legs share no state, so each leg is an ODE
+    of its own.
+    """
+    g = model.body.gravity
+    order = sorted(j for i in legs for j in _leg_states(model, i))  # the model's state order
+    derivs = {}
+    make = ["def make(a):"]
+    body = []
+    for k, s in enumerate(model._slots):
+        if s.leg not in legs:
+            continue
+        if isinstance(s.law, HillMuscle):
+            if active[k]:
+                make.append(f"    ag{k} = {_lit(s.law.params.force_gain)} * (0.5 * (a[{s.index}] + abs(a[{s.index}])))")
+        else:
+            p = s.law.params
+            make.append(f"    kti{k} = {_lit(p.K_T)} * ({_lit(p.amps_per_activation)} * a[{s.index}])")
+    for i, side in enumerate(SIDES):
+        if i not in legs:
+            continue
+        leg = model.body.leg(side)
+        mgc, damping, inv_inertia = g * leg.gravity_stiffness_per_g, leg.damping, 1.0 / leg.hip_inertia
+        lines = [f"q = y{2 * i}", f"w = y{2 * i + 1}", "c = cos(q)", "s = sin(q)",
+                 f"torque = {_lit(-mgc)} * s - {_lit(damping)} * w"]
+        for k, s in enumerate(model._slots):
+            if s.leg != i:
+                continue
+            ox, oy, u, v = (_lit(x) for x in (s.ox, s.oy, s.u, s.v))
+            lines += [
+                f"ex = {u} * c + {v} * s - {ox}",
+                f"ey = {u} * s - {v} * c - {oy}",
+                f"L{k} = (ex * ex + ey * ey) ** 0.5",
+                f"dL{k} = (ex * ({v} * c - {u} * s) + ey * ({u} * c + {v} * s)) / L{k}",
+            ]
+            if isinstance(s.law, HillMuscle):
+                _hill_lines(k, s, active[k], lines)
+            else:
+                _ecc_lines(k, s, lines, derivs)
+            lines.append(f"torque -= F{k} * dL{k}")
+        lines.append(f"dw{i} = torque * {_lit(inv_inertia)}")
+        derivs[2 * i], derivs[2 * i + 1] = f"y{2 * i + 1}", f"dw{i}"
+        body += lines
+    unpack = ", ".join(f"y{j}" for j in order)
+    src = make + ["    def f(t, y):", f"        {unpack}, = y.tolist()"]
+    src += ["        " + line for line in body]
+    src += [f"        return [{', '.join(derivs[j] for j in order)}]", "    return f"]
+    return "\n".join(src) + "\n"
+
+
+def _compile_rhs(model, a, legs=(0, 1)):
+    """The generated right-hand side of ``model`` for activations ``a`` (a list of 8 floats).
+
+    ``legs`` as for :func:`_rhs_source`: ``(0,)`` or ``(1,)`` gives one leg's ODE.
+    """
+    active = tuple(
+        isinstance(s.law, HillMuscle) and s.leg in legs
+        and s.law.params.force_gain * (0.5 * (a[s.index] + abs(a[s.index]))) != 0.0
+        for s in model._slots
+    )
+    cache = model.__dict__.setdefault("_rhs_cache", {})
+    key = (legs, active)
+    make = cache.get(key)
+    if make is None:
+        namespace = {"cos": math.cos, "sin": math.sin}
+        exec(compile(_rhs_source(model, active, legs), f"<reflexlite rhs {key}>", "exec"), namespace)
+        make = cache[key] = namespace["make"]
+    return make(a)

@@ -10,10 +10,11 @@ The learning stage (thesis section 4.4):
    very slightly and at random. Every ``noise_step`` seconds each leg muscle's
    activation is redrawn uniformly from ``[0, noise_magnitude]`` (default a
    tenth of the twitch amplitude; the thesis found a tenth to a half made no
-   difference). The last step is relaxed, so that the noise contractions do
-   not switch off at the instant of the first twitch. The learner takes its
-   noise bounds from this phase.
-2. *Twitches*: ``n_smt`` slots of ``smt_duration + smt_wait`` seconds. At the
+   difference). The learner takes its noise bounds from this phase.
+2. *Settling* (``settle``, default ``smt_wait``): all muscles rest, so that
+   the first twitch does not start on top of the noise phase's after-effects
+   (the legs still swing, and unpowered ECCEROBOT spools creep back).
+3. *Twitches*: ``n_smt`` slots of ``smt_duration + smt_wait`` seconds. At the
    start of each slot one leg muscle, drawn uniformly, contracts with constant
    activation ``smt_amplitude`` for ``smt_duration``; then all muscles rest for
    ``smt_wait``, long enough for the legs to stop swinging.
@@ -57,6 +58,9 @@ class ProtocolParams:
         Upper bound of the noise activations; ``None`` means ``smt_amplitude / 10``.
     noise_step : float
         Time between redraws of the noise activations, in s.
+    settle : float or None
+        Rest between the noise phase and the first twitch, in s; ``None``
+        means ``smt_wait``.
     n_smt : int
         Number of single muscle twitches.
     smt_amplitude : float
@@ -76,6 +80,7 @@ class ProtocolParams:
     noise_duration: float = 20.0
     noise_magnitude: float | None = None
     noise_step: float = 0.5
+    settle: float | None = None
     n_smt: int = 30
     smt_amplitude: float = 2.0
     smt_duration: float = 0.5
@@ -90,6 +95,8 @@ class ProtocolParams:
         if self.noise_magnitude is not None:
             set_(self, "noise_magnitude", check.non_negative("noise_magnitude", self.noise_magnitude))
         set_(self, "noise_step", check.positive("noise_step", self.noise_step))
+        if self.settle is not None:
+            set_(self, "settle", check.non_negative("settle", self.settle))
         set_(self, "n_smt", check.integer("n_smt", self.n_smt, minimum=1))
         set_(self, "smt_amplitude", check.positive("smt_amplitude", self.smt_amplitude))
         set_(self, "smt_duration", check.positive("smt_duration", self.smt_duration))
@@ -107,10 +114,10 @@ class ProtocolParams:
                 f"perturbation_duration {self.perturbation_length} s must fit in the noise "
                 f"phase ({self.noise_duration} s) and in a wait ({self.smt_wait} s)"
             )
-        if self.noise_duration < 2 * self.noise_step:
+        if self.noise_duration < self.noise_step:
             raise ValueError(
-                f"noise_duration {self.noise_duration} s must hold at least two noise steps of "
-                f"{self.noise_step} s (the last one is relaxed)"
+                f"noise_duration {self.noise_duration} s must hold at least one noise step of "
+                f"{self.noise_step} s"
             )
 
     # Defaults resolved on use, so dataclasses.replace(params, smt_amplitude=...) stays consistent.
@@ -130,6 +137,11 @@ class ProtocolParams:
         return self.smt_duration if self.perturbation_duration is None else self.perturbation_duration
 
     @property
+    def settle_time(self):
+        """Rest between the noise phase and the first twitch, in s."""
+        return self.smt_wait if self.settle is None else self.settle
+
+    @property
     def slot_duration(self):
         """Length of one twitch slot (twitch plus wait) in s."""
         return self.smt_duration + self.smt_wait
@@ -137,7 +149,7 @@ class ProtocolParams:
     @property
     def duration(self):
         """Total length of the learning stage in s."""
-        return self.noise_duration + self.n_smt * self.slot_duration
+        return self.noise_duration + self.settle_time + self.n_smt * self.slot_duration
 
 
 @dataclass(frozen=True)
@@ -168,8 +180,8 @@ def learning_schedule(params=None, seed=0):
     Parameters
     ----------
     params : ProtocolParams, optional
-        Defaults to ``ProtocolParams()`` (Experiment 1: 20 s noise, 30 twitches
-        of activation 2 lasting 0.5 s, 20 s apart; 635 s in all).
+        Defaults to ``ProtocolParams()`` (Experiment 1: 20 s noise, 20 s rest,
+        30 twitches of activation 2 lasting 0.5 s, 20 s apart; 655 s in all).
     seed : int or numpy.random.SeedSequence
         Seed of all random draws.
 
@@ -190,11 +202,13 @@ def learning_schedule(params=None, seed=0):
     breaks = [edges[:-1]]
     rows = [np.zeros((len(edges) - 1, len(ACTUATORS)))]
     rows[0][:, leg] = rng_noise.uniform(0.0, p.noise_level, size=(len(edges) - 1, len(leg)))
-    rows[0][-1] = 0.0  # relax for the last step: no noise switch-off on top of the first twitch
+    if p.settle_time > 0:
+        breaks.append([p.noise_duration])
+        rows.append(np.zeros((1, len(ACTUATORS))))
 
     # Twitch slots.
     muscles = rng_smt.integers(len(LEG_ACTUATORS), size=p.n_smt)
-    starts = p.noise_duration + p.slot_duration * np.arange(p.n_smt)
+    starts = p.noise_duration + p.settle_time + p.slot_duration * np.arange(p.n_smt)
     twitch_rows = np.zeros((2 * p.n_smt, len(ACTUATORS)))
     twitch_rows[0::2][np.arange(p.n_smt), [leg[m] for m in muscles]] = p.smt_amplitude
     breaks.append(np.ravel(np.column_stack([starts, starts + p.smt_duration])))

@@ -357,7 +357,7 @@ class Recording:
         Parameters
         ----------
         name : str
-            A name from :attr:`motor_names` or :attr:`sensor_names`.
+            A name from ``motor_names`` or ``sensor_names``.
 
         Returns
         -------

@@ -26,12 +26,18 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import _validate as check
+from .integrators import odeint as _fast
 from .model import MOTOR_NAMES, SENSOR_NAMES, HipModel
 from .recording import Recording
 from .schedule import EXTERNAL_ACTUATORS, LEG_ACTUATORS, Schedule
 
 #: Methods of :func:`scipy.integrate.solve_ivp` accepted here.
 METHODS = ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")
+
+#: Opt-in fast methods (not solve_ivp): ``"odeint"``, ODEPACK's LSODA driven
+#: from Fortran through :func:`scipy.integrate.odeint`; see
+#: :mod:`reflexlite.integrators.odeint` for its tolerances and accuracy.
+FAST_METHODS = _fast.FAST_METHODS
 
 #: Default method and tolerances per leg-muscle model, chosen by measurement
 #: on 245 s of noise phase and twitches against an rtol=1e-11 reference:
@@ -91,14 +97,18 @@ def simulate(
     sample_rate : float
         Sampling rate in Hz (the thesis records at 20 Hz).
     method : str, optional
-        A :func:`scipy.integrate.solve_ivp` method; default from :data:`DEFAULTS`.
+        A :func:`scipy.integrate.solve_ivp` method (the reference path); default
+        from :data:`DEFAULTS`. ``"odeint"`` opts into the fast path of
+        :mod:`reflexlite.integrators.odeint` (same recording within stated
+        tolerances, 2 to 3 times faster).
     rtol, atol : float, optional
-        Solver tolerances; defaults from :data:`DEFAULTS`.
+        Solver tolerances; defaults from :data:`DEFAULTS` (``"odeint"`` takes
+        the same defaults as the model's reference method).
     controller : callable, optional
         ``controller(t, sensors) -> array_like (4,)``: closed-loop leg-motor
         commands, called at every sample (see the module docstring).
     initial_state : array_like, optional
-        State at ``t = 0``; default :meth:`HipModel.rest_state` (relaxed, hanging).
+        State at ``t = 0``; default :meth:`~reflexlite.model.HipModel.rest_state` (relaxed, hanging).
     extra : sequence of str
         Extra channel groups to record after the thesis's sensors:
         ``"kinematics"`` (hip angles and speeds), ``"external"`` (forces and
@@ -119,7 +129,7 @@ def simulate(
         raise ValueError(f"schedule must be a Schedule, got {type(schedule).__name__}")
     rate = check.positive("sample_rate", sample_rate)
     defaults = DEFAULTS[model.muscle_name]
-    method = defaults["method"] if method is None else check.choice("method", method, set(METHODS))
+    method = defaults["method"] if method is None else check.choice("method", method, set(METHODS + FAST_METHODS))
     rtol = defaults["rtol"] if rtol is None else check.positive("rtol", rtol)
     atol = defaults["atol"] if atol is None else check.positive("atol", atol)
     if controller is not None and not callable(controller):
@@ -174,15 +184,19 @@ def simulate(
         # samples in (a, b] are read with this segment's activation
         start, stop = first_sample_after(a, strict=True), first_sample_after(b, strict=True)
         t_eval = np.append(t_samples[start:stop], b) if stop == start or t_samples[stop - 1] < b else t_samples[start:stop]
-        sol = solve_ivp(
-            model.rhs(levels), (a, b), y, method=method, rtol=rtol, atol=atol,
-            t_eval=np.clip(t_eval, a, b),
-        )
-        if not sol.success:
-            raise RuntimeError(f"solve_ivp ({method}) failed on [{a}, {b}] s: {sol.message}")
-        nfev += sol.nfev
-        y = sol.y[:, -1].copy()
-        record(slice(start, stop), sol.y[:, : stop - start], levels)
+        if method in FAST_METHODS:
+            ys, n = _fast.integrate_segment(model, levels, a, b, y, np.clip(t_eval, a, b), rtol, atol)
+        else:
+            sol = solve_ivp(
+                model.rhs(levels), (a, b), y, method=method, rtol=rtol, atol=atol,
+                t_eval=np.clip(t_eval, a, b),
+            )
+            if not sol.success:
+                raise RuntimeError(f"solve_ivp ({method}) failed on [{a}, {b}] s: {sol.message}")
+            ys, n = sol.y, sol.nfev
+        nfev += n
+        y = ys[:, -1].copy()
+        record(slice(start, stop), ys[:, : stop - start], levels)
     # a sample exactly at the end holds the last command
     motor[first_sample_after(duration, strict=False) :] = levels[:n_legs]
 

@@ -40,7 +40,7 @@ def test_experiment_1_writes_everything(tmp_path):
         assert key in data
     assert len(data["Q"]) == len(data["motors"]) == 4 and len(data["Q"][0]) == len(data["sensors"]) == 8
     rec = Recording.load(out / "recording.npz")
-    assert rec.duration == pytest.approx(635.0)
+    assert rec.duration == pytest.approx(655.0)
     assert not list(out.glob(".*"))  # no temporary files left
 
 

@@ -15,21 +15,22 @@ EXT = [ACTUATORS.index(m) for m in EXTERNAL_ACTUATORS]
 def test_default_protocol_is_the_thesis_learning_stage():
     plan = learning_schedule(seed=0)
     p = ProtocolParams()
-    assert plan.schedule.duration == pytest.approx(635.0)  # 20 s + 30 x 20.5 s
+    assert plan.schedule.duration == pytest.approx(655.0)  # 20 s + 20 s + 30 x 20.5 s
     assert plan.rest_until == 20.0
     assert len(plan.twitches) == 30 and plan.perturbations == ()
-    # noise phase: only leg muscles, small, redrawn every 0.5 s, relaxed at the end
+    # noise phase: only leg muscles, small, redrawn every 0.5 s; then 20 s of rest
     t = np.arange(0, 20, 0.05)
     noise = plan.schedule.level_at(t)
     assert np.all(noise[:, EXT] == 0)
     assert 0 < noise[:, LEG].max() <= p.smt_amplitude / 10
-    assert np.all(noise[t >= 19.5] == 0)
     assert len(np.unique(noise[:, LEG[0]])) > 30
+    assert np.all(plan.schedule.level_at(np.arange(20.0, 40.0, 0.05)) == 0)
+    assert plan.twitches[0][0] == 40.0
 
 
 def test_twitches_are_one_muscle_at_a_time_at_constant_activation():
     plan = learning_schedule(seed=4)
-    t = np.arange(20.0, 635.0, 0.01)
+    t = np.arange(20.0, 655.0, 0.01)
     levels = plan.schedule.level_at(t)
     active = levels[:, LEG] > 0
     assert active.sum(axis=1).max() == 1  # never two at once
@@ -39,7 +40,7 @@ def test_twitches_are_one_muscle_at_a_time_at_constant_activation():
         assert plan.schedule.level_at(start + 0.25)[col] == 2.0
         assert plan.schedule.level_at(start + 0.51)[col] == 0.0
     # a twitch fraction close to 0.5 s / 20.5 s
-    assert active.any(axis=1).mean() == pytest.approx(0.5 / 20.5, rel=0.02)
+    assert active.any(axis=1).mean() == pytest.approx(30 * 0.5 / 635.0, rel=0.02)
 
 
 def test_muscles_are_drawn_uniformly():
@@ -77,9 +78,10 @@ def test_perturbation_rule():
 
 def test_protocol_parameters_are_honoured():
     p = ProtocolParams(n_smt=5, smt_amplitude=3.0, smt_duration=1.0, smt_wait=4.0, noise_duration=10.0,
-                       noise_magnitude=0.5)
+                       noise_magnitude=0.5, settle=2.0)
     plan = learning_schedule(p, seed=1)
-    assert plan.schedule.duration == pytest.approx(10.0 + 5 * 5.0)
+    assert plan.schedule.duration == pytest.approx(10.0 + 2.0 + 5 * 5.0)
+    assert plan.twitches[0][0] == 12.0
     assert plan.schedule.levels[:, LEG].max() == 3.0
     assert plan.schedule.level_at(np.arange(0, 9.5, 0.1))[:, LEG].max() <= 0.5
 
@@ -95,7 +97,8 @@ def test_protocol_parameters_are_honoured():
         ({"smt_amplitude": 0}, "smt_amplitude"),
         ({"perturbation_duration": 30.0, "perturbation_probability": 0.1}, "perturbation_duration"),
         ({"noise_duration": 0.2, "perturbation_probability": 1.0}, "perturbation_duration"),
-        ({"noise_step": 20.0}, "noise_duration"),
+        ({"noise_step": 30.0}, "noise_duration"),
+        ({"settle": -1.0}, "settle"),
         ({"n_smt": True}, "n_smt"),
     ],
 )

@@ -30,6 +30,60 @@ def fig5_motor_activity(recording, fig=None):
     return fig
 
 
+def _twitch_panels(recording, twitches, fig, kind, window, title_suffix, scale, ylabel, side="R"):
+    muscles = (side + "Q", side + "B")
+    axes = fig.subplots(1, 2, sharey=True)
+    for ax, muscle in zip(axes, muscles):
+        start = next((t for t, m in twitches if m == muscle), None)
+        if start is None:
+            ax.set_title(f"no twitch of {muscle}")
+            continue
+        sel = (recording.time >= start - 0.5) & (recording.time <= start + window)
+        t = recording.time[sel] - (start - 0.5)
+        k0 = int(np.flatnonzero(sel)[0])
+        for m, colour in zip(muscles, ("tab:blue", "tab:green")):
+            x = recording.channel(f"{kind}_{m}")
+            base = x[k0] if kind == "L" else 0.0  # lengths: rest length subtracted
+            ax.plot(t, scale * (x[sel] - base), color=colour, label=subscript(f"{kind}_{m}"))
+        ax.step(t, recording.channel(f"M_{muscle}")[sel], where="post", color="tab:red",
+                label=subscript(f"M_{muscle}"))
+        ax.set_title(("Quadriceps" if muscle[1] == "Q" else "Biceps") + " Femoris" + title_suffix)
+        ax.set_xlabel("Time (s)")
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel(ylabel)
+    return fig
+
+
+def fig6_twitch_forces(recording, twitches, fig=None):
+    """Figure 6: forces of the right Quadriceps and Biceps during a twitch of each.
+
+    Parameters
+    ----------
+    recording : Recording
+        The learning stage.
+    twitches : sequence of (float, str)
+        Twitch log (``ProtocolPlan.twitches``); the first twitch of each
+        muscle is shown, from 0.5 s before it for 4.5 s.
+    fig : Figure, optional
+    """
+    fig = new_figure((10, 3.8)) if fig is None else fig
+    return _twitch_panels(recording, twitches, fig, "F", 4.0, "", 1.0, "Force (N)")
+
+
+def fig7_twitch_lengths(recording, twitches, fig=None):
+    """Figure 7: lengths (rest length subtracted, cm) of the right Quadriceps and Biceps during a twitch of each.
+
+    Parameters
+    ----------
+    recording : Recording
+    twitches : sequence of (float, str)
+        As for :func:`fig6_twitch_forces`; 18 s are shown.
+    fig : Figure, optional
+    """
+    fig = new_figure((10, 3.8)) if fig is None else fig
+    return _twitch_panels(recording, twitches, fig, "L", 17.5, "", 100.0, "Length (cm)")
+
+
 def fig8_connectivity(learner, fig=None, *, title="Quantified Adjacency Matrix"):
     """Figure 8: adjacency A (left) and quantified connectivity Q (right).
 

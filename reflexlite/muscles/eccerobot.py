@@ -30,8 +30,11 @@ the spool: with zero current, the holding friction is about 1 N m at the
 spool, some 200 N of line force, so an external pull does not unwind it.
 Coulomb friction uses the smooth sign ``x / sqrt(x^2 + eps^2)``, which is
 zero at standstill: instead of sticking, a loaded spool creeps. At the
-default ``eps`` a 50 N pull pays out about 6 um of line per second; relaxed
-under its own 0.5 N pretension a spool gives up about 20% of it over 600 s.
+default ``eps`` (1e-4 rad/s) a 50 N pull pays out about 0.2 um of line per
+second, and a relaxed spool keeps 97 % of its 0.5 N pretension over 600 s. A
+ten times larger ``eps`` lets cords loaded by earlier twitches creep fast
+enough for their force sensors to leave the noise band on their own, which
+the learner then reads as connections across the legs.
 
 Input mapping. The activation is the motor current command:
 ``i = amps_per_activation * alpha`` (a current-controlled drive; the
@@ -99,7 +102,7 @@ class EccerobotParams:
     tau_CM: float = 0.001
     amps_per_activation: float = 1.0
     pretension: float = 0.5
-    friction_smoothing: float = 0.001
+    friction_smoothing: float = 1e-4
     power_smoothing: float = 1e-5
     driven_efficiency: float | None = None
 

@@ -1,0 +1,99 @@
+"""reflexlite's benchmarks: learning stages, learner, reflex test, sweep, scaling (issue 5).
+
+Every benchmark stores what it simulated in ``extra_info`` (``simulated_s``,
+``nfev``, ...) so that ``benchmarks/report.py`` can derive rates and ratios.
+"""
+
+import pytest
+from conftest import run
+
+from reflexlite.experiments import ExperimentConfig, experiment_2, reflex_test
+from reflexlite.learner import ConnectivityLearner
+from reflexlite.model import HipModel
+from reflexlite.muscles import EccerobotParams
+from reflexlite.protocol import ProtocolParams, learning_schedule
+from reflexlite.simulate import simulate
+
+METHODS = [None, "odeint"]  # None: the default (reference) solve_ivp path
+
+
+def _label(method):
+    return "default" if method is None else method
+
+
+@pytest.mark.benchmark(group="learning stage")
+@pytest.mark.parametrize("method", METHODS, ids=_label)
+def test_exp1_learning_stage(benchmark, exp1_plan, method):
+    model = HipModel()
+    rec = run(benchmark, lambda: simulate(model, exp1_plan.schedule, method=method), rounds=5,
+              simulated_s=exp1_plan.schedule.duration, model="hill", method=_label(method))
+    benchmark.extra_info["nfev"] = rec.metadata["solver"]["nfev"]
+    benchmark.extra_info["samples"] = len(rec.time)
+
+
+@pytest.mark.benchmark(group="learning stage")
+@pytest.mark.parametrize("method", METHODS, ids=_label)
+def test_exp3_learning_stage(benchmark, exp1_plan, method):
+    model = HipModel(muscle=EccerobotParams())
+    rec = run(benchmark, lambda: simulate(model, exp1_plan.schedule, method=method), rounds=3,
+              simulated_s=exp1_plan.schedule.duration, model="eccerobot", method=_label(method))
+    benchmark.extra_info["nfev"] = rec.metadata["solver"]["nfev"]
+
+
+@pytest.fixture(scope="module")
+def exp1_recording(exp1_plan):
+    return simulate(HipModel(), exp1_plan.schedule)
+
+
+@pytest.mark.benchmark(group="learner")
+def test_learner_exp1(benchmark, exp1_plan, exp1_recording):
+    def fit():
+        return ConnectivityLearner(threshold=0.05, max_lag=5).fit(exp1_recording, rest_until=exp1_plan.rest_until)
+
+    benchmark.extra_info.update(samples=len(exp1_recording.time), motors=exp1_recording.motor.shape[1],
+                                sensors=exp1_recording.sensor.shape[1])
+    benchmark.pedantic(fit, rounds=30, iterations=1, warmup_rounds=2)
+
+
+@pytest.mark.benchmark(group="reflex test")
+@pytest.mark.parametrize("method", METHODS, ids=_label)
+def test_reflex_test(benchmark, exp1_plan, exp1_recording, method):
+    config = ExperimentConfig(method=method)
+    model = config.model()
+    learner = ConnectivityLearner(threshold=0.05, max_lag=5).fit(exp1_recording, rest_until=exp1_plan.rest_until)
+    run(benchmark, lambda: reflex_test(model, learner, config), rounds=5, simulated_s=8.0, method=_label(method))
+
+
+@pytest.mark.benchmark(group="experiment 2 sweep")
+@pytest.mark.parametrize("method", METHODS, ids=_label)
+def test_exp2_sweep(benchmark, method):
+    ps, seeds = (0.0, 0.1, 0.2), (0, 1)
+
+    def sweep():
+        return [experiment_2(p, s, reflex=False, method=method).correct for p in ps for s in seeds]
+
+    run(benchmark, sweep, rounds=2, runs=len(ps) * len(seeds), p=list(ps), seeds=list(seeds),
+        simulated_s=len(ps) * len(seeds) * ProtocolParams().duration, method=_label(method))
+
+
+# n_smt giving about 100, 300, 1000 and 3000 s of the SMT protocol (20 s noise + n * 20.5 s)
+DURATIONS = {100: 4, 300: 14, 1000: 48, 3000: 146}
+
+
+@pytest.mark.benchmark(group="scaling: duration")
+@pytest.mark.parametrize("method", METHODS, ids=_label)
+@pytest.mark.parametrize("target", sorted(DURATIONS))
+def test_scaling_duration(benchmark, target, method):
+    plan = learning_schedule(ProtocolParams(n_smt=DURATIONS[target]), seed=0)
+    model = HipModel()
+    run(benchmark, lambda: simulate(model, plan.schedule, method=method), rounds=3 if target < 3000 else 2,
+        simulated_s=plan.schedule.duration, target_s=target, method=_label(method))
+
+
+@pytest.mark.benchmark(group="scaling: channels")
+@pytest.mark.parametrize("extra", [(), ("kinematics", "external")], ids=["8 channels", "20 channels"])
+def test_scaling_channels(benchmark, exp1_plan, extra):
+    model = HipModel()
+    rec = run(benchmark, lambda: simulate(model, exp1_plan.schedule, extra=extra), rounds=3,
+              simulated_s=exp1_plan.schedule.duration, extra=list(extra))
+    benchmark.extra_info["channels"] = rec.sensor.shape[1]

@@ -1,0 +1,63 @@
+"""Figures of Experiment 2: Q with perturbations (Fig. 10) and the perturbation sweep."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..sweep import wilson_interval
+from ._common import new_figure
+from .experiment1 import fig8_connectivity
+
+
+def fig10_perturbed_connectivity(learner, p, fig=None):
+    """Figure 10: A and Q learned with perturbations of probability ``p``."""
+    return fig8_connectivity(learner, fig, title=f"Quantified Adjacency Matrix with Perturbations (p = {p:g})")
+
+
+def fig_success_vs_p(p, correct, fig=None):
+    """The fraction of seeds giving the right matrix against ``p``, with a 95 % Wilson interval.
+
+    Parameters
+    ----------
+    p : array_like, shape (R,)
+        Perturbation probability of every run.
+    correct : array_like of bool, shape (R,)
+        Whether each run learned the right matrix.
+    fig : Figure, optional
+    """
+    fig = new_figure((6, 3.8)) if fig is None else fig
+    ax = fig.add_subplot()
+    p, correct = np.asarray(p, dtype=float), np.asarray(correct, dtype=bool)
+    grid = np.unique(p)
+    k = np.array([correct[p == g].sum() for g in grid])
+    n = np.array([(p == g).sum() for g in grid])
+    low, high = np.array([wilson_interval(a, b) for a, b in zip(k, n)]).T
+    ax.fill_between(grid, low, high, color="tab:blue", alpha=0.2, label="95 % Wilson interval")
+    ax.plot(grid, k / n, "o-", color="tab:blue", label=f"fraction correct ({int(n.min())}-{int(n.max())} seeds)")
+    ax.axvline(0.1, color="0.5", ls=":", label="thesis: fails above p = 0.1")
+    ax.set_xlabel("perturbation probability p")
+    ax.set_ylabel("fraction of seeds with the right matrix")
+    ax.set_ylim(-0.02, 1.02)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def fig_errors_vs_p(p, false_connections, missing_connections, fig=None):
+    """Mean false and missing connections per run against ``p``.
+
+    Parameters
+    ----------
+    p, false_connections, missing_connections : array_like, shape (R,)
+    fig : Figure, optional
+    """
+    fig = new_figure((6, 3.8)) if fig is None else fig
+    ax = fig.add_subplot()
+    p = np.asarray(p, dtype=float)
+    grid = np.unique(p)
+    for values, label, colour in ((false_connections, "false", "tab:red"), (missing_connections, "missing", "tab:gray")):
+        v = np.asarray(values, dtype=float)
+        ax.plot(grid, [v[p == g].mean() for g in grid], "o-", color=colour, label=f"{label} connections")
+    ax.set_xlabel("perturbation probability p")
+    ax.set_ylabel("connections per run (mean)")
+    ax.legend(fontsize=7)
+    return fig

@@ -1,0 +1,241 @@
+"""Figures of the method: methodology (Fig. 1), reflex circuits (Fig. 2), the
+ECCEROBOT actuator (in place of the photo of Fig. 3), the hip model (Fig. 4)
+and the parameter table (Table 4.1)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..body import insertion_position
+from ._common import new_figure, subscript
+
+
+def fig1_methodology(fig=None):
+    """Figure 1: the three stages of the method.
+
+    I. single muscle twitches drive the body, whose mechanics shape the sensor
+    responses; II. correlations between motors and sensors form the body map;
+    III. an external stimulus is turned into reflexive motor activity.
+    """
+    fig = new_figure((10, 3.2)) if fig is None else fig
+    ax = fig.add_subplot()
+    ax.set_axis_off()
+    ax.set_xlim(0, 30)
+    ax.set_ylim(0, 10)
+    box = {"boxstyle": "round,pad=0.4", "fc": "0.95", "ec": "0.3"}
+    stages = [
+        (5, "I. Single Muscle Twitches", [("actuators", 7.0), ("body\nmechanical\nstructure", 4.5), ("sensors", 2.0)],
+         ["SMT", "induced sensor\nresponses"]),
+        (15, "II. Information Structure\n(body mappings)", [("actuators", 7.0), ("sensors", 2.0)], ["correlation"]),
+        (25, "III. Reflexive Behaviour", [("sensors", 7.0), ("actuators", 2.0)],
+         ["externally induced\nsensor information"]),
+    ]
+    for x, title, nodes, labels in stages:
+        ax.text(x, 9.6, title, ha="center", va="top", fontsize=10, weight="bold")
+        for text, y in nodes:
+            ax.text(x, y, text, ha="center", va="center", fontsize=9, bbox=box)
+        for (_, y0), (_, y1), label in zip(nodes[:-1], nodes[1:], labels):
+            ax.annotate("", xy=(x, y1 + 0.9), xytext=(x, y0 - 0.9),
+                        arrowprops={"arrowstyle": "-|>", "color": "0.2"})
+            ax.text(x + 0.6, 0.5 * (y0 + y1), label, fontsize=7, va="center", color="0.25")
+    ax.text(25, 0.4, "reflexive behaviour", ha="center", fontsize=8, style="italic")
+    for x in (9.2, 19.2):
+        ax.annotate("", xy=(x + 1.6, 5), xytext=(x, 5), arrowprops={"arrowstyle": "simple", "color": "0.6"})
+    return fig
+
+
+def fig2_reflex_circuits(learner, fig=None, *, side="R"):
+    """Figure 2: the reflex circuits of one leg, drawn from a learned Q.
+
+    Panel (a) the length (Ia) pathways: excitatory to the homonymous
+    motoneuron (myotatic reflex), inhibitory through an interneuron to the
+    antagonist's (reciprocal inhibition). Panel (b) the force (Ib) pathways
+    (reverse myotatic reflex), also through interneurons. Stars are
+    alpha-motoneurons, large dots inhibitory interneurons, open arcs
+    excitatory and small dots inhibitory synapses; line widths follow ``|Q|``.
+
+    Parameters
+    ----------
+    learner : ConnectivityLearner
+        A fitted learner whose sensors include ``F_X`` and ``L_X``.
+    fig : Figure, optional
+    side : {"R", "L"}
+    """
+    fig = new_figure((10, 4.5)) if fig is None else fig
+    axes = fig.subplots(1, 2)
+    q = np.asarray(learner.Q_)
+    motors, sensors = list(learner.motor_names_), list(learner.sensor_names_)
+    muscles = [side + "Q", side + "B"]
+    x_of = {side + "Q": 0.25, side + "B": 0.75}
+    qmax = max(np.abs(q).max(), 1e-12)
+    for ax, (kind, fibre, title) in zip(axes, (("L", "Ia", "(a) length: myotatic and reciprocal inhibition"),
+                                              ("F", "Ib", "(b) force: reverse myotatic"))):
+        ax.set_axis_off()
+        ax.set_xlim(0, 1)
+        ax.set_ylim(0, 1)
+        ax.set_title(title, fontsize=10)
+        for m in muscles:
+            x = x_of[m]
+            ax.add_patch(_muscle_patch(x))
+            ax.text(x, 0.06, {"Q": "Quadriceps", "B": "Biceps"}[m[1]], ha="center", fontsize=8)
+            ax.plot([x], [0.85], marker="*", ms=18, color="black")
+            ax.text(x, 0.93, r"$\alpha$ " + subscript(f"M_{m}"), ha="center", fontsize=8)
+            ax.plot([x, x], [0.78, 0.3], color="0.5", lw=1)  # motor axon to its muscle
+        for m_sensor in muscles:
+            name = f"{kind}_{m_sensor}"
+            if name not in sensors:
+                continue
+            j = sensors.index(name)
+            xs = x_of[m_sensor] + (-0.07 if m_sensor[1] == "Q" else 0.07)
+            ax.text(xs, 0.22, f"{fibre}\n{subscript(name)}", ha="center", fontsize=7, color="tab:blue")
+            for m_target in muscles:
+                i = motors.index(f"M_{m_target}") if f"M_{m_target}" in motors else None
+                if i is None or q[i, j] == 0:
+                    continue
+                xt, width = x_of[m_target], 0.8 + 3.0 * abs(q[i, j]) / qmax
+                if q[i, j] > 0:
+                    ax.plot([xs, xs, xt - 0.03], [0.3, 0.7, 0.82], color="tab:blue", lw=width)
+                    ax.plot([xt - 0.03], [0.82], marker=r"$\frown$", ms=12, color="tab:blue")
+                else:
+                    mid = (0.5 * (xs + xt), 0.58 if m_target == m_sensor else 0.5)
+                    ax.plot([xs, mid[0]], [0.3, mid[1]], color="tab:red", lw=width)
+                    ax.plot([mid[0], xt], [mid[1], 0.8], color="tab:red", lw=width)
+                    ax.plot([mid[0]], [mid[1]], marker="o", ms=11, color="black")  # interneuron
+                    ax.plot([xt], [0.8], marker="o", ms=5, color="tab:red")  # inhibitory synapse
+                ax.text(0.5 * (xs + xt), 0.64 if q[i, j] > 0 else mid[1] - 0.07, f"{q[i, j]:+.2f}",
+                        fontsize=7, ha="center", color="0.3")
+    return fig
+
+
+def _muscle_patch(x):
+    from matplotlib.patches import Ellipse
+
+    return Ellipse((x, 0.22), 0.12, 0.22, fc="mistyrose", ec="firebrick")
+
+
+def fig3_eccerobot_actuator(params, fig=None):
+    """Drawing of the ECCEROBOT actuator labelled with the model's parameters.
+
+    Stands in for the thesis's Figure 3, a photo of the robot: DC motor,
+    gearbox, spool, kiteline and shock cord in series.
+
+    Parameters
+    ----------
+    params : EccerobotParams
+    fig : Figure, optional
+    """
+    from matplotlib.patches import Circle, FancyBboxPatch
+
+    p = params
+    fig = new_figure((10, 3.5)) if fig is None else fig
+    ax = fig.add_subplot()
+    ax.set_axis_off()
+    ax.set_xlim(0, 20)
+    ax.set_ylim(0, 7)
+    ax.set_aspect("equal")
+    ax.add_patch(FancyBboxPatch((0.5, 2.5), 3.0, 2.0, boxstyle="round,pad=0.1", fc="lightsteelblue", ec="k"))
+    ax.text(2.0, 3.5, "DC motor", ha="center", va="center", fontsize=9, weight="bold")
+    ax.text(2.0, 1.6, f"$K_T$ = {p.K_T:g} N m/A\n$J_M$ = {p.J_M:g} kg m²\n$\\mu_M$ = {p.mu_M:g} N m s\n"
+            f"$\\tau_{{CM}}$ = {p.tau_CM:g} N m", ha="center", va="top", fontsize=7)
+    ax.add_patch(FancyBboxPatch((4.2, 2.7), 2.8, 1.6, boxstyle="round,pad=0.1", fc="khaki", ec="k"))
+    ax.text(5.6, 3.5, "gearbox", ha="center", va="center", fontsize=9, weight="bold")
+    ax.text(5.6, 2.3, f"N = {p.N:g}, $\\eta$ = {p.eta:g}\n(driven: 1/$\\eta$)\n$J_G$ = {p.J_G:g} kg m²\n"
+            f"$\\mu_G$ = {p.mu_G:g}, $\\tau_{{CG}}$ = {p.tau_CG:g}", ha="center", va="top", fontsize=7)
+    ax.add_patch(Circle((8.3, 3.5), 0.8, fc="0.85", ec="k"))
+    ax.text(8.3, 3.5, "spool", ha="center", va="center", fontsize=8)
+    ax.text(8.3, 2.3, f"r = {p.r * 1000:g} mm", ha="center", va="top", fontsize=7)
+    ax.plot([3.5, 4.2], [3.5, 3.5], color="k", lw=3)
+    ax.plot([7.0, 7.5], [3.5, 3.5], color="k", lw=3)
+    ax.plot([8.3, 11.0], [4.3, 4.3], color="tab:blue", lw=1.5)
+    ax.text(9.7, 4.6, "kiteline", ha="center", fontsize=8, color="tab:blue")
+    zig_x = np.linspace(11.0, 15.0, 17)
+    zig_y = 4.3 + 0.35 * np.array([0 if k in (0, 16) else (-1) ** k for k in range(17)])
+    ax.plot(zig_x, zig_y, color="tab:green", lw=1.5)
+    ax.text(13.0, 5.0, f"shock cord  K = {p.K:g} N/m", ha="center", fontsize=8, color="tab:green")
+    ax.plot([11.0, 12.6], [3.2, 3.2], color="tab:green")
+    ax.add_patch(FancyBboxPatch((12.6, 2.9), 0.9, 0.6, boxstyle="square,pad=0", fc="w", ec="tab:green"))
+    ax.plot([13.2, 15.0], [3.2, 3.2], color="tab:green")
+    ax.plot([11.0, 11.0], [3.2, 4.3], color="tab:green")
+    ax.plot([15.0, 15.0], [3.2, 4.3], color="tab:green")
+    ax.text(13.0, 2.4, f"damper  D = {p.D:g} N s/m", ha="center", fontsize=8, color="tab:green")
+    ax.plot([15.0, 17.5], [3.75, 3.75], color="k", lw=1)
+    ax.plot([17.5], [3.75], marker="o", ms=9, color="k")
+    ax.text(17.5, 4.3, "attachment\npoint", ha="center", fontsize=8)
+    ax.text(10.0, 6.4, "F = K Δ + D dΔ/dt  (F ≥ 0; slack when the line is longer than the path)",
+            ha="center", fontsize=9)
+    ax.text(10.0, 0.5, f"activation α → motor current i = {p.amps_per_activation:g} A × α", ha="center",
+            fontsize=8, style="italic")
+    return fig
+
+
+def fig4_hip_model(body, fig=None):
+    """Figure 4: the hip model drawn from the body's actual geometry.
+
+    Both legs hanging (right leg left, left leg right), every muscle as a
+    dashed line between its attachment points (filled circles), labelled with
+    its sensors F and L.
+
+    Parameters
+    ----------
+    body : BodyParams
+    fig : Figure, optional
+    """
+    fig = new_figure((10, 5.5)) if fig is None else fig
+    axes = fig.subplots(1, 2, sharey=True)
+    styles = {"Q": ("firebrick", "Quadriceps"), "B": ("navy", "Biceps"), "E1": ("darkorange", "Ext1"),
+              "E2": ("seagreen", "Ext2")}
+    for ax, side in zip(axes, ("R", "L")):
+        leg = body.leg(side)
+        tip = insertion_position((0.0, leg.length), 0.0)
+        ax.plot([0, tip[0]], [0, tip[1]], color="0.4", lw=10, solid_capstyle="round", alpha=0.5, zorder=1)
+        ax.plot([-0.12, 0.12], [0.12, 0.12], color="0.3", lw=6)  # pelvis
+        ax.text(0.0, 0.15, "pelvis", ha="center", fontsize=8)
+        ax.plot([0], [0], marker="o", ms=10, mfc="w", mec="k", zorder=3)
+        for m in leg.muscle_names():
+            origin, insertion = leg.attachments(m)
+            end = insertion_position(insertion, 0.0)
+            colour, label = styles[m]
+            ax.plot([origin[0], end[0]], [origin[1], end[1]], ls="--", color=colour, lw=1.5, zorder=2)
+            ax.plot([origin[0], end[0]], [origin[1], end[1]], "o", color=colour, ms=6, zorder=3)
+            mid = (0.5 * (origin[0] + end[0]), 0.5 * (origin[1] + end[1]))
+            text = f"{label}\n$F_{{{side}{m}}}$, $L_{{{side}{m}}}$" if m in ("Q", "B") else label
+            ax.text(mid[0] + (0.015 if m != "B" else -0.015), mid[1] + (0.02 if m[0] == "E" else 0), text,
+                    fontsize=7, color=colour, ha="left" if m != "B" else "right")
+        ax.set_title(f"{'right' if side == 'R' else 'left'} leg")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x, forward (m)")
+        ax.grid(alpha=0.2)
+    axes[0].set_ylabel("y, up (m)")
+    return fig
+
+
+def parameter_table(muscle_params, eccerobot_params):
+    """Rows of Table 4.1 from the parameter records: (symbol, value, unit, meaning).
+
+    Parameters
+    ----------
+    muscle_params : HillParams
+    eccerobot_params : EccerobotParams
+
+    Returns
+    -------
+    list of tuple of str
+    """
+    h, e = muscle_params, eccerobot_params
+    return [
+        ("K_PE", f"{h.k_pe:g}", "N/m", "Hill passive stiffness"),
+        ("C", f"{h.damping:g}", "s²/m²", "Hill force-velocity constant (Table 4.1: 10⁶, per-sample units)"),
+        ("g", f"{h.force_gain:g}", "N", "Hill force per unit activation (reflexlite)"),
+        ("K", f"{e.K:g}", "N/m", "shock-cord stiffness"),
+        ("D", f"{e.D:g}", "N s/m", "shock-cord damping"),
+        ("r", f"{e.r:g}", "m", "spool radius"),
+        ("N", f"{e.N:g}", "", "gearbox ratio"),
+        ("η", f"{e.eta:g}", "", "gearbox efficiency (driving)"),
+        ("τ_CG", f"{e.tau_CG:g}", "N m", "gearbox Coulomb friction"),
+        ("μ_G", f"{e.mu_G:g}", "N m s/rad", "gearbox viscous friction"),
+        ("J_G", f"{e.J_G:g}", "kg m²", "gearbox inertia"),
+        ("K_T", f"{e.K_T:g}", "N m/A", "motor torque constant"),
+        ("J_M", f"{e.J_M:g}", "kg m²", "motor inertia"),
+        ("μ_M", f"{e.mu_M:g}", "N m s/rad", "motor viscous friction"),
+        ("τ_CM", f"{e.tau_CM:g}", "N m", "motor Coulomb friction"),
+    ]

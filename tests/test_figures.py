@@ -1,0 +1,58 @@
+"""Every figure function draws on a headless Figure from real data (the book calls them)."""
+
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+
+from reflexlite import BodyParams, EccerobotParams, HillParams, figures
+from reflexlite.experiments import experiment_1, experiment_3
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return experiment_1(0), experiment_3(0, reflex=False)
+
+
+def _drawn(fig):
+    assert isinstance(fig, Figure)
+    assert fig.axes and any(ax.lines or ax.images or ax.patches or ax.texts for ax in fig.axes)
+    fig.canvas.draw()  # renders without a display
+    return fig
+
+
+def test_method_figures(runs):
+    e1, _ = runs
+    _drawn(figures.fig1_methodology())
+    fig2 = _drawn(figures.fig2_reflex_circuits(e1.learner))
+    # one Ia/Ib pathway line per nonzero right-leg entry of Q is drawn with its value
+    labels = {t.get_text() for ax in fig2.axes for t in ax.texts}
+    q = e1.learner.Q_[0, e1.learner.sensor_names_.index("L_RQ")]
+    assert f"{q:+.2f}" in labels
+    _drawn(figures.fig3_eccerobot_actuator(EccerobotParams()))
+    _drawn(figures.fig4_hip_model(BodyParams()))
+    rows = figures.parameter_table(HillParams(), EccerobotParams())
+    assert ("K", "10000", "N/m", "shock-cord stiffness") in rows and len(rows) == 15
+
+
+def test_experiment_figures(runs):
+    e1, e3 = runs
+    fig5 = _drawn(figures.fig5_motor_activity(e1.recording))
+    np.testing.assert_array_equal(fig5.axes[0].lines[0].get_ydata(), e1.recording.channel("M_RQ"))
+    _drawn(figures.fig6_twitch_forces(e1.recording, e1.plan.twitches))
+    _drawn(figures.fig7_twitch_lengths(e1.recording, e1.plan.twitches))
+    fig8 = _drawn(figures.fig8_connectivity(e1.learner))
+    assert len(fig8.axes) == 2
+    _drawn(figures.fig9_reflex_response(e1.reflex))
+    _drawn(figures.fig10_perturbed_connectivity(e1.learner, 0.2))
+    _drawn(figures.fig11_eccerobot_connectivity(e3.learner))
+    diff = _drawn(figures.fig11_difference(e1.learner, e3.learner))
+    assert sorted(t.get_text() for t in diff.axes[0].texts) == ["-1"] * 4
+
+
+def test_sweep_figures():
+    p = np.repeat([0.0, 0.5, 1.0], 4)
+    correct = np.array([1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0], dtype=bool)
+    fig = _drawn(figures.fig_success_vs_p(p, correct))
+    np.testing.assert_allclose(fig.axes[0].lines[0].get_ydata(), [1.0, 0.25, 0.0])
+    errors = _drawn(figures.fig_errors_vs_p(p, np.arange(12), np.zeros(12)))
+    np.testing.assert_allclose(errors.axes[0].lines[0].get_ydata(), [1.5, 5.5, 9.5])
