@@ -27,9 +27,12 @@ Output, in ``OUT``:
 
 - ``runs/<key>.json``: one file per finished run, written atomically as soon
   as the run ends. ``key`` is the SHA-256 of ``json.dumps({"schema",
-  "version", "experiment", "params", "seed"}, sort_keys=True)`` where
+  "version", "code", "experiment", "params", "seed"}, sort_keys=True)`` where
   ``params`` holds *every* sweepable parameter with defaults resolved, so a
-  run is found again whatever grid it came from.
+  run is found again whatever grid it came from, and ``code`` is
+  :func:`code_fingerprint` (the simulation and learning sources), so that an
+  edit of the model or the learner recomputes runs instead of mixing old
+  results with new ones.
 - ``results.csv``: one row per run of the current grid, in grid order (``p``
   outermost, then the other parameters in the order above, seed innermost),
   rebuilt from the run files at the end of every sweep (atomically). Columns:
@@ -369,12 +372,38 @@ def experiment_config(params):
                             threshold=params["threshold"], max_lag=params["max_lag"])
 
 
+#: Package files that cannot change a run's result (left out of :func:`code_fingerprint`).
+_PRESENTATION = ("sweep.py", "cli.py", "figures/")
+
+_FINGERPRINT = None
+
+
+def code_fingerprint():
+    """SHA-256 of the package's source files that a run depends on (all but the CLI, sweeps, figures).
+
+    Part of every run key, so that run files computed by other code (an edit
+    of the model, the protocol or the learner) are not mistaken for current
+    ones: they are recomputed instead.
+    """
+    global _FINGERPRINT
+    if _FINGERPRINT is None:
+        root = Path(__file__).resolve().parent
+        digest = hashlib.sha256()
+        for path in sorted(root.rglob("*.py")):
+            rel = path.relative_to(root).as_posix()
+            if rel.startswith(_PRESENTATION) or "__pycache__" in rel:
+                continue
+            digest.update(rel.encode() + b"\0" + path.read_bytes() + b"\0")
+        _FINGERPRINT = digest.hexdigest()
+    return _FINGERPRINT
+
+
 def run_key(params, seed):
-    """Stable key of a run: SHA-256 of its resolved parameters, seed, schema and version."""
+    """Stable key of a run: SHA-256 of its resolved parameters, seed, schema, version and code."""
     from . import __version__
 
-    blob = json.dumps({"schema": SCHEMA, "version": __version__, "experiment": EXPERIMENT,
-                       "params": params, "seed": int(seed)}, sort_keys=True)
+    blob = json.dumps({"schema": SCHEMA, "version": __version__, "code": code_fingerprint(),
+                       "experiment": EXPERIMENT, "params": params, "seed": int(seed)}, sort_keys=True)
     return hashlib.sha256(blob.encode("utf-8")).hexdigest()
 
 
@@ -408,7 +437,7 @@ def execute(params, seed):
 
     start = time.perf_counter()
     record = {"schema": SCHEMA, "key": run_key(params, seed), "experiment": EXPERIMENT,
-              "version": __version__, "params": dict(params), "seed": int(seed)}
+              "version": __version__, "code": code_fingerprint(), "params": dict(params), "seed": int(seed)}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:

@@ -246,3 +246,10 @@ def test_summary_and_load_results(tmp_path, reference):
         assert s["low"] <= s["rate"] <= s["high"]
     text = sweep.format_summary(summary, ["p"])
     assert "95% CI" in text and len(text.splitlines()) == 3
+
+
+def test_keys_change_with_the_code(monkeypatch):
+    params, seed, key = next(sweep.make_grid(p="0.1", seeds=1).runs())
+    assert len(sweep.code_fingerprint()) == 64
+    monkeypatch.setattr(sweep, "_FINGERPRINT", "0" * 64)  # as after an edit of the model
+    assert sweep.run_key(params, seed) != key

@@ -16,7 +16,7 @@ not pay for them.
 
 Accuracy. LSODA's error control differs from DOP853's, so the recording is
 not the reference's to round-off. With the reference's tolerances (rtol
-1e-6, atol 1e-9), over Experiment 1's 635 s learning stage, against an
+1e-6, atol 1e-9), over Experiment 1's learning stage (635 s before the 20 s settle phase was added), against an
 rtol 1e-10 solution: lengths within 3e-7 m (the default DOP853 path: 2e-8 m)
 and forces within 2e-5 N (Hill) or 2e-4 N (ECCEROBOT); the learned
 connectivity signs are the same. ``tests/test_fast_paths.py`` checks looser
