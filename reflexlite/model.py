@@ -366,31 +366,13 @@ def _ecc_lines(k, slot, out, derivs):
     derivs[o], derivs[o + 1] = f"y{o + 1}", f"ac{k}"
 
 
-def _leg_states(model, leg):
-    """Indices of the ODE states of one leg: its angle and speed, then its actuators' states."""
-    idx = [2 * leg, 2 * leg + 1]
-    for s in model._slots:
-        if s.leg == leg:
-            idx += range(s.offset, s.offset + s.law.n_states)
-    return idx
-
-
-def _rhs_source(model, active, legs=(0, 1)):
-    """Source of ``make(a) -> f(t, y)`` for one pattern of active Hill muscles.
-
-    ``legs`` selects the legs (0 right, 1 left) whose states ``f`` takes and
-    returns, in the order of :func:`_leg_states`; the default is the whole
-    model in its state order. The legs share no state, so each leg is an ODE
-    of its own.
-    """
+def _rhs_source(model, active):
+    """Source of ``make(a) -> f(t, y)`` for one pattern of active Hill muscles."""
     g = model.body.gravity
-    order = sorted(j for i in legs for j in _leg_states(model, i))  # the model's state order
     derivs = {}
     make = ["def make(a):"]
     body = []
     for k, s in enumerate(model._slots):
-        if s.leg not in legs:
-            continue
         if isinstance(s.law, HillMuscle):
             if active[k]:
                 make.append(f"    ag{k} = {_lit(s.law.params.force_gain)} * (0.5 * (a[{s.index}] + abs(a[{s.index}])))")
@@ -398,8 +380,6 @@ def _rhs_source(model, active, legs=(0, 1)):
             p = s.law.params
             make.append(f"    kti{k} = {_lit(p.K_T)} * ({_lit(p.amps_per_activation)} * a[{s.index}])")
     for i, side in enumerate(SIDES):
-        if i not in legs:
-            continue
         leg = model.body.leg(side)
         mgc, damping, inv_inertia = g * leg.gravity_stiffness_per_g, leg.damping, 1.0 / leg.hip_inertia
         lines = [f"q = y{2 * i}", f"w = y{2 * i + 1}", "c = cos(q)", "s = sin(q)",
@@ -422,6 +402,7 @@ def _rhs_source(model, active, legs=(0, 1)):
         lines.append(f"dw{i} = torque * {_lit(inv_inertia)}")
         derivs[2 * i], derivs[2 * i + 1] = f"y{2 * i + 1}", f"dw{i}"
         body += lines
+    order = range(model.n_states)
     unpack = ", ".join(f"y{j}" for j in order)
     src = make + ["    def f(t, y):", f"        {unpack}, = y.tolist()"]
     src += ["        " + line for line in body]
@@ -429,21 +410,18 @@ def _rhs_source(model, active, legs=(0, 1)):
     return "\n".join(src) + "\n"
 
 
-def _compile_rhs(model, a, legs=(0, 1)):
-    """The generated right-hand side of ``model`` for activations ``a`` (a list of 8 floats).
-
-    ``legs`` as for :func:`_rhs_source`: ``(0,)`` or ``(1,)`` gives one leg's ODE.
-    """
+def _compile_rhs(model, a):
+    """The generated right-hand side of ``model`` for activations ``a`` (a list of 8 floats)."""
     active = tuple(
-        isinstance(s.law, HillMuscle) and s.leg in legs
+        isinstance(s.law, HillMuscle)
         and s.law.params.force_gain * (0.5 * (a[s.index] + abs(a[s.index]))) != 0.0
         for s in model._slots
     )
     cache = model.__dict__.setdefault("_rhs_cache", {})
-    key = (legs, active)
+    key = active
     make = cache.get(key)
     if make is None:
         namespace = {"cos": math.cos, "sin": math.sin}
-        exec(compile(_rhs_source(model, active, legs), f"<reflexlite rhs {key}>", "exec"), namespace)
+        exec(compile(_rhs_source(model, active), f"<reflexlite rhs {key}>", "exec"), namespace)
         make = cache[key] = namespace["make"]
     return make(a)

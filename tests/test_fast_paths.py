@@ -31,19 +31,6 @@ def test_generated_rhs_equals_the_law_loop_exactly(name):
         assert fast == ref, (a, y)
 
 
-def test_single_leg_rhs_matches_the_whole_model():
-    from reflexlite.model import _compile_rhs, _leg_states
-
-    model = HipModel(muscle=EccerobotParams())
-    rng = np.random.default_rng(2)
-    a = rng.uniform(0, 2, 8).tolist()
-    y = rng.normal(0, 0.3, model.n_states) * 0.1
-    whole = np.array(model.rhs(a)(0.0, y))
-    for leg in (0, 1):
-        idx = _leg_states(model, leg)
-        assert _compile_rhs(model, a, (leg,))(0.0, y[idx]) == whole[idx].tolist()
-
-
 def test_default_path_is_unchanged_by_the_generated_rhs():
     # the default simulate() path with the reference loop as right-hand side: identical recording
     model = HipModel()
