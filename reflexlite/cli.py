@@ -25,10 +25,10 @@ import argparse
 import json
 import os
 import sys
-import tempfile
 from pathlib import Path
 
 from . import __version__
+from ._atomic import write_atomic, write_text_atomic
 
 
 class _Parser(argparse.ArgumentParser):
@@ -50,16 +50,6 @@ def _non_negative_int(text):
     return value
 
 
-def _probability(text):
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text!r}") from None
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text!r}")
-    return value
-
-
 def _finite(text):
     try:
         value = float(text)
@@ -67,6 +57,13 @@ def _finite(text):
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if value != value or value in (float("inf"), float("-inf")):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _probability(text):
+    value = _finite(text)
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text!r}")
     return value
 
 
@@ -143,28 +140,8 @@ def _add_sweep_parser(sub):
     sweep.add_argument("--quiet", action="store_true", help="no progress bar or status lines")
 
 
-def _write_atomic(path, write):
-    """Call ``write(tmp_path)`` and move the result onto ``path`` in one step."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def _write_json(path, data):
-    def write(tmp):
-        with open(tmp, "w", encoding="utf-8") as fh:
-            json.dump(data, fh, indent=2)
-            fh.write("\n")
-
-    _write_atomic(path, write)
+    write_text_atomic(path, json.dumps(data, indent=2) + "\n")
 
 
 def _print_matrices(learner, out):
@@ -200,7 +177,7 @@ def _run_experiment(args, out):
             ("connectivity.png", figures.fig8_connectivity(result.learner, title=title)),
             ("reflex_test.png", figures.fig9_reflex_response(result.reflex)),
         ):
-            _write_atomic(args.out / name, lambda tmp, fig=fig: fig.savefig(tmp, format="png", dpi=120))
+            write_atomic(args.out / name, lambda f, fig=fig: fig.savefig(f, format="png", dpi=120))
 
     c = result.check
     print(f"{result.name} (seed {args.seed}, {result.config.muscle} muscles"

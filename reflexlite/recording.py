@@ -72,8 +72,6 @@ import csv
 import io
 import json
 import math
-import os
-import uuid
 import zipfile
 import zlib
 from dataclasses import dataclass, field, replace
@@ -82,6 +80,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _validate as check
+from ._atomic import write_atomic
 
 # The contract is that every bad input raises ValueError (naming the field),
 # even where the problem is a wrong type, so callers only need to catch one class.
@@ -486,28 +485,7 @@ class Recording:
             raise FileNotFoundError(
                 f"cannot save recording to '{path}': directory '{directory}' does not exist"
             )
-        # os.open with 0o666 (not mkstemp's 0o600) so the file gets the usual
-        # umask-based permissions; O_EXCL makes the random name safe.
-        tmp = directory / f".{path.name}.{uuid.uuid4().hex}.tmp"
-        flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
-        fd = os.open(tmp, flags, 0o666)
-        try:
-            with open(fd, "wb") as f:
-                if fmt == ".npz":
-                    self._write_npz(f)
-                else:
-                    self._write_csv(f)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            # Also on KeyboardInterrupt: never leave the temporary file behind.
-            try:
-                os.unlink(tmp)
-            except FileNotFoundError:
-                pass
-            raise
-        return path
+        return write_atomic(path, self._write_npz if fmt == ".npz" else self._write_csv)
 
     def _write_npz(self, f):
         np.savez(

@@ -93,7 +93,6 @@ import json
 import math
 import os
 import sys
-import tempfile
 import threading
 import time
 import warnings
@@ -101,6 +100,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from ._atomic import write_text_atomic
 
 #: Version of the run-record layout and key; bump to invalidate old run files.
 SCHEMA = 1
@@ -373,7 +374,7 @@ def experiment_config(params):
 
 
 #: Package files that cannot change a run's result (left out of :func:`code_fingerprint`).
-_PRESENTATION = ("sweep.py", "cli.py", "figures/")
+_PRESENTATION = ("sweep.py", "cli.py", "_atomic.py", "figures/")
 
 _FINGERPRINT = None
 
@@ -454,20 +455,6 @@ def execute(params, seed):
 
 # --------------------------------------------------------------------------- storage
 
-def _write_atomic(path, text):
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 class RunStore:
     """The run files ``OUT/runs/<key>.json``."""
 
@@ -489,7 +476,7 @@ class RunStore:
 
     def save(self, record):
         self.dir.mkdir(parents=True, exist_ok=True)
-        _write_atomic(self.path(record["key"]), json.dumps(record, indent=1, sort_keys=True) + "\n")
+        write_text_atomic(self.path(record["key"]), json.dumps(record, indent=1, sort_keys=True) + "\n")
 
 
 def _row(record):
@@ -820,10 +807,10 @@ def run_sweep(grid, out, *, workers=None, scheduler=None, retry_errors=False, pr
 
     rows = Rows(_row(done[key]) for _, _, key in runs if key in done)
     report.errors = sum(bool(r["error"]) for r in rows)
-    _write_atomic(out / "results.csv", _csv_text(COLUMNS, rows))
+    write_text_atomic(out / "results.csv", _csv_text(COLUMNS, rows))
     summary = summarize(rows)
-    _write_atomic(out / "summary.csv", _csv_text((*PARAMETERS, *SUMMARY_COLUMNS), summary))
-    _write_atomic(out / "grid.json", json.dumps(grid.to_dict(), indent=1) + "\n")
+    write_text_atomic(out / "summary.csv", _csv_text((*PARAMETERS, *SUMMARY_COLUMNS), summary))
+    write_text_atomic(out / "grid.json", json.dumps(grid.to_dict(), indent=1) + "\n")
     report.wall_time = time.perf_counter() - start
     rows.report = report
     return rows

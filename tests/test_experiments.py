@@ -81,6 +81,18 @@ legs = st.builds(
     depth=st.floats(0.2, 0.3),
     decay=st.floats(2.0, 4.0),
 )
+def _check_property(muscle, params, right, left, amplitude, seed):
+    config = ExperimentConfig(
+        muscle=muscle,
+        body=BodyParams(right, left),
+        muscle_params=params,
+        protocol=replace(SHORT, smt_amplitude=amplitude),
+    )
+    result = run_experiment(config, seed, reflex=False)
+    assume(not result.learner.inactive_motors_)  # 16 random twitches can miss a muscle
+    _assert_spec_signs(result)
+
+
 PROPERTY = settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
@@ -95,15 +107,7 @@ PROPERTY = settings(max_examples=12, deadline=None, suppress_health_check=[Healt
     gain=st.floats(2.0, 4.0),
 )
 def test_hill_signs_hold_across_bodies_muscles_and_amplitudes(seed, right, left, amplitude, k_pe, damping, gain):
-    config = ExperimentConfig(
-        muscle="hill",
-        body=BodyParams(right, left),
-        muscle_params=HillParams(k_pe=k_pe, damping=damping, force_gain=gain),
-        protocol=replace(SHORT, smt_amplitude=amplitude),
-    )
-    result = run_experiment(config, seed, reflex=False)
-    assume(not result.learner.inactive_motors_)  # 16 random twitches can miss a muscle
-    _assert_spec_signs(result)
+    _check_property("hill", HillParams(k_pe=k_pe, damping=damping, force_gain=gain), right, left, amplitude, seed)
 
 
 @PROPERTY
@@ -119,15 +123,8 @@ def test_hill_signs_hold_across_bodies_muscles_and_amplitudes(seed, right, left,
 def test_eccerobot_signs_hold_across_bodies_muscles_and_amplitudes(
     seed, right, left, amplitude, stiffness, cord_damping, pretension
 ):
-    config = ExperimentConfig(
-        muscle="eccerobot",
-        body=BodyParams(right, left),
-        muscle_params=EccerobotParams(K=stiffness, D=cord_damping, pretension=pretension),
-        protocol=replace(SHORT, smt_amplitude=amplitude),
-    )
-    result = run_experiment(config, seed, reflex=False)
-    assume(not result.learner.inactive_motors_)  # 16 random twitches can miss a muscle
-    _assert_spec_signs(result)
+    params = EccerobotParams(K=stiffness, D=cord_damping, pretension=pretension)
+    _check_property("eccerobot", params, right, left, amplitude, seed)
 
 
 # -- Experiment 2 ----------------------------------------------------------------------
