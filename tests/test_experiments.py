@@ -115,7 +115,11 @@ def test_hill_signs_hold_across_bodies_muscles_and_amplitudes(seed, right, left,
     seed=st.integers(0, 2**31 - 1),
     right=legs,
     left=legs,
-    amplitude=st.floats(0.5, 4.0),
+    # From 1, not 0.5: at a twitch of 0.5 the noise phase's 0.05 A cannot turn
+    # the motors against their Coulomb friction, the force bands come out near
+    # 1e-4 N/s, and the slow settling of a cord loaded by an earlier twitch
+    # leaves them (seen: C = 0.33 from M_RQ to F_LB).
+    amplitude=st.floats(1.0, 4.0),
     stiffness=st.floats(5000.0, 20000.0),
     cord_damping=st.floats(200.0, 800.0),
     pretension=st.floats(0.2, 1.0),
