@@ -111,11 +111,46 @@ class Driver:
             return self._segment(model.rhs(levels), a, end, y)
         ys = None
         for k, index in enumerate(model.limb_states):
-            start, stop, part = self._segment(model.limb_rhs(k, levels), a, end, y[index])
+            start, stop, part = self._limb_part(k, levels, a, end, y[index])
             if ys is None:
                 ys = np.empty((model.n_states, part.shape[1]))
             ys[index] = part
         return start, stop, ys
+
+    def _limb_breaks(self, n_legs):
+        # per limb: the schedule's breaks where one of its scheduled muscles switches (in
+        # closed loop the controller commands the leg muscles, the schedule the others)
+        levels, breaks = self.schedule.levels, self.schedule.breaks
+        found = []
+        for columns in self.model.limb_actuators:
+            own = [c for c in columns if c >= n_legs]
+            switch = np.any(levels[1:, own] != levels[:-1, own], axis=1)
+            found.append(np.append(_snap(breaks[1:-1][switch], self.t, self.duration), self.duration))
+        return found
+
+    def _limb_part(self, k, levels, a, end, y):
+        # One limb's states on (a, end]. A limb whose own activations have not changed
+        # since its last restart is not restarted: it is integrated ahead (doubling its
+        # reach while they hold, never past the next switch of its own scheduled muscles)
+        # and read from that run, so a quiet leg runs through the other leg's reflex
+        # commands in a few long integrations.
+        own = levels[list(self.model.limb_actuators[k])]
+        run = self._runs.get(k)
+        start, stop = self.after(a, strict=True), self.after(end, strict=True)
+        if run is not None and np.array_equal(run.levels, own) and run.first <= start:
+            part = run.read(self.t, start, stop, end)
+            if part is not None:
+                return start, stop, part
+        reach = 1 if run is None or not np.array_equal(run.levels, own) else min(2 * run.reach, _LOOKAHEAD)
+        ahead = min(start + reach - 1, len(self.t) - 1)
+        breaks = self._own_breaks[k]
+        limit = float(breaks[min(np.searchsorted(breaks, end, side="left"), len(breaks) - 1)])
+        horizon = end
+        if stop > start and self.t[stop - 1] >= end and ahead >= start:  # (`end` off the grid: no further)
+            horizon = max(end, min(limit, float(self.t[ahead])))
+        first, last, states = self._segment(self.model.limb_rhs(k, levels), a, horizon, y)
+        run = self._runs[k] = _LimbRun(own, reach, first, last, horizon, states)
+        return start, stop, run.read(self.t, start, stop, end)
 
     def closed_loop(self, y, controller, sensor_names):
         """Motor commands and sensor rows at every sample, the controller in the loop."""
@@ -132,6 +167,8 @@ class Driver:
         # Without a period, or past it, the speculation doubles (`grow`).
         since, period, grow = 0, None, 1
         levels = schedule.levels[0].copy()
+        self._runs = {}  # limb -> _LimbRun: the integration each limb is read from
+        self._own_breaks = self._limb_breaks(n_legs)
 
         def record(rows, ys, activation):  # the controller reads the sensors as we go
             ch = model.channels(ys, activation)
@@ -155,7 +192,7 @@ class Driver:
             if command is not None:
                 levels[:n_legs] = command
             end = b
-            lookahead = period - since if period is not None and period > since else grow
+            lookahead = period - since % period if period is not None else grow
             ahead = self.after(a, strict=True) + lookahead - 1
             if ahead < n_samples:  # speculate: the command holds `lookahead` samples
                 end = min(b, float(t_samples[ahead]))
@@ -195,6 +232,26 @@ class Driver:
         # a sample exactly at the end holds the last command
         motor[self.after(self.duration, strict=False) :] = levels[:n_legs]
         return motor, sensor
+
+
+class _LimbRun:
+    """One limb's integration at fixed activations of its own: states at the samples in (a, horizon]."""
+
+    def __init__(self, levels, reach, first, last, horizon, states):
+        self.levels, self.reach = levels, reach
+        self.first, self.last, self.horizon, self.states = first, last, horizon, states
+
+    def read(self, t, start, stop, end):
+        """States at the samples ``start..stop-1`` (and at ``end`` if it is not one), or None."""
+        if stop > self.last:
+            return None
+        if stop > start and t[stop - 1] >= end:  # as Driver._segment: `end` is a sample
+            return self.states[:, start - self.first : stop - self.first]
+        if end != self.horizon:
+            return None
+        # `end` off the sample grid: the run ended there (its last column)
+        return np.concatenate([self.states[:, start - self.first : stop - self.first],
+                               self.states[:, -1:]], axis=1)
 
 
 def _into(states, index, own, run):

@@ -15,7 +15,11 @@ quiet leg runs through the other leg's twitches in long steps, and a stiff
 drive train's finite-difference Jacobians are the limb's, half the size.
 The samples are the same grid either way. In closed loop the segments are
 common (the controller reads every limb at every sample), and ``"separate"``
-integrates each limb on its own over each segment.
+restarts a limb only where its own activations change: a limb whose commands
+hold is integrated ahead (doubling its reach while they hold) and read from
+that run, so the quiet leg of a reflex test is not restarted at every change
+of the stretched leg's commands (Experiment 3, seeds 0-3: motor commands
+identical, sensors within 6e-11, 9 % fewer evaluations in the reflex tests).
 
 What "bit-identical" means for the thesis's hip. ``limbs="joint"`` is, bit
 for bit, the hip model before the bodies were general

@@ -230,6 +230,32 @@ def test_closed_loop_controller_matches_open_loop():
     assert len(calls) == len(closed.time) - 1 and calls[0] == (0.0, (8,))
 
 
+def test_closed_loop_does_not_restart_a_quiet_limb(monkeypatch):
+    # the right leg's command changes at every sample, the left leg's never: limb by limb,
+    # the left leg is integrated ahead in a few runs instead of once per segment, and the
+    # result is the joint integration's within the solver's tolerance
+    from reflexlite.integrators import METHODS
+
+    calls = []
+    integrate = METHODS["odeint"]
+
+    def counting(f, a, b, y, t_eval, rtol, atol):
+        calls.append((a, b))
+        return integrate(f, a, b, y, t_eval, rtol, atol)
+
+    def controller(t, sensors):
+        return [0.5 + 0.5 * (round(20 * t) % 2), 0.0, 0.0, 0.0]
+
+    monkeypatch.setitem(METHODS, "odeint", counting)
+    sched = Schedule.constant(2.0)
+    separate = simulate(HipModel(), sched, controller=controller)
+    n_segments = len(separate.time) - 1  # the right leg: one per sample interval
+    assert n_segments <= len(calls) < n_segments + 10
+    joint = simulate(HipModel(), sched, controller=controller, limbs="joint")
+    np.testing.assert_array_equal(separate.motor, joint.motor)
+    np.testing.assert_allclose(separate.sensor, joint.sensor, atol=1e-5)
+
+
 def test_controller_sees_the_sensors_just_read():
     seen = []
 
