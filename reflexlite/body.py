@@ -57,14 +57,14 @@ def path_law(origin, insertion):
         floats or arrays.
     """
     (ox, oy), (u, v) = origin, insertion
+    # The squared length |u f + v d - o|^2 (f = (cos q, sin q), d = (sin q, -cos q)) is
+    # a + b cos q + e sin q: half the operations of forming the vector, on the hot path
+    # (the cancellation in a costs under one digit for the hip's paths, a/length^2 < 10)
+    a, b, e = u * u + v * v + ox * ox + oy * oy, 2.0 * (oy * v - ox * u), -2.0 * (ox * v + oy * u)
 
     def path(cos_q, sin_q):
-        ex = u * cos_q + v * sin_q - ox
-        ey = u * sin_q - v * cos_q - oy
-        length = (ex * ex + ey * ey) ** 0.5
-        # d(insertion)/dq = (-u sin q + v cos q, u cos q + v sin q)
-        dlength = (ex * (v * cos_q - u * sin_q) + ey * (u * cos_q + v * sin_q)) / length
-        return length, dlength
+        length = (a + b * cos_q + e * sin_q) ** 0.5
+        return length, (e * cos_q - b * sin_q) / (length + length)
 
     return path
 

@@ -321,7 +321,10 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
         step = self.rhs_step(gravity, kernels)
 
         def f(t, y):
-            y = y.tolist() if hasattr(y, "tolist") else list(y)
+            try:
+                y = y.tolist()
+            except AttributeError:  # a list or a tuple
+                y = list(y)
             dy = [0.0] * n_states
             step(y, dy)
             return dy
