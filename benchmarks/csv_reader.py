@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from reflexlite import MOTOR_NAMES, SENSOR_NAMES, Recording, load_recording
-from reflexlite import io as rio
+from reflexlite.io import csv as rio
 
 
 def _best(fn, rounds):

@@ -134,7 +134,7 @@ def big_csv(tmp_path_factory):
 @pytest.mark.benchmark(group="csv reader")
 @pytest.mark.parametrize("reader", ["load_recording", "strict reader", "np.loadtxt"])
 def test_csv_reader(benchmark, big_csv, reader):
-    from reflexlite import io as rio
+    from reflexlite.io import csv as rio
 
     fn = {"load_recording": lambda: load_recording(big_csv), "strict reader": lambda: rio._read_csv_strict(big_csv),
           "np.loadtxt": lambda: np.loadtxt(big_csv, delimiter=",", skiprows=1)}[reader]

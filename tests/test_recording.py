@@ -740,7 +740,7 @@ def test_plot_unknown_channel():
     ],
 )
 def test_csv_fast_and_strict_readers_agree(tmp_path, text):
-    from reflexlite import io as rio
+    from reflexlite.io import csv as rio
 
     path = tmp_path / "r.csv"
     path.write_bytes(text.encode("utf-8"))
@@ -753,7 +753,7 @@ def test_csv_fast_and_strict_readers_agree(tmp_path, text):
 
 
 def test_csv_fast_reader_takes_a_saved_recording_bit_for_bit(tmp_path):
-    from reflexlite import io as rio
+    from reflexlite.io import csv as rio
 
     rng = np.random.default_rng(3)
     n = 500
@@ -769,7 +769,7 @@ def test_csv_fast_reader_takes_a_saved_recording_bit_for_bit(tmp_path):
 @pytest.mark.parametrize("body", ["0,1,2\n\n0.1,1,2\n", "0,1,2\n0.1,nan,2\n", "0,1,2\n0.1,1\n", "0,1,2\n0,1,2\n",
                                   '0,1,2\n0.1,"1",2\n'])
 def test_csv_fast_reader_defers_every_doubt_to_the_strict_one(tmp_path, body):
-    from reflexlite import io as rio
+    from reflexlite.io import csv as rio
 
     path = tmp_path / "r.csv"
     path.write_text("time,M_RQ,F_RQ\n" + body)

@@ -27,7 +27,8 @@ def _add_learn_parser(sub):
     lags = ", ".join(f"{name} {rule.default_max_lag}" for name, rule in RULES.items() if rule.uses_lag)
     learn = sub.add_parser(
         "learn", help="learn the connectivity from a CSV or NPZ recording",
-        description="Fit the connectivity learner to a recording (the format: reflexlite/io.py, the README).",
+        description="Fit the connectivity learner to a recording (the format: reflexlite/io/__init__.py, "
+                    "the README).",
         epilog=_LEARN_EPILOG + _EXIT_TEXT, formatter_class=argparse.RawDescriptionHelpFormatter)
     learn.add_argument("recording", type=Path, help="recording file (.csv or .npz)")
     learn.add_argument("--rule", choices=sorted(RULES), default="thesis",
