@@ -47,7 +47,7 @@ def main(argv=None):
         assert np.array_equal(back.sensor, rec.sensor) and np.array_equal(back.time, rec.time)
         fast = _best(lambda: load_recording(path), args.rounds)
         strict = _best(lambda: rio._read_csv_strict(path), args.rounds)
-        bare = _best(lambda: np.loadtxt(path, delimiter=",", skiprows=1), args.rounds)
+        bare = _best(lambda: np.loadtxt(path, delimiter=",", skiprows=2), args.rounds)  # comment line, header
     print(f"{n} rows x 13 columns:")
     print(f"  load_recording       {fast:.3f} s  ({fast / bare:.2f}x np.loadtxt)")
     print(f"  strict reader alone  {strict:.3f} s  ({strict / bare:.2f}x np.loadtxt; the reader before issue 12)")

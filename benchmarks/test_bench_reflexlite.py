@@ -137,6 +137,6 @@ def test_csv_reader(benchmark, big_csv, reader):
     from reflexlite.io import csv as rio
 
     fn = {"load_recording": lambda: load_recording(big_csv), "strict reader": lambda: rio._read_csv_strict(big_csv),
-          "np.loadtxt": lambda: np.loadtxt(big_csv, delimiter=",", skiprows=1)}[reader]
+          "np.loadtxt": lambda: np.loadtxt(big_csv, delimiter=",", skiprows=2)}[reader]
     benchmark.extra_info.update(rows=158_000, columns=13, reader=reader)
     benchmark.pedantic(fn, rounds=3, iterations=1, warmup_rounds=1)
