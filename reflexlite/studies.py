@@ -28,7 +28,8 @@ from . import __version__
 from . import _validate as check
 from .channels import HIP
 from .expected import check_connectivity
-from .experiments import ExperimentConfig, reflex_test, run_experiment
+from .experiment_config import ExperimentConfig
+from .experiments import reflex_test, run_experiment
 from .protocol import learning_schedule, reflex_stimulus
 from .simulate import simulate
 from .stats import mean_interval, wilson_interval

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..experiments import ExperimentConfig
+from ..experiment_config import ExperimentConfig
 from ..protocol import ProtocolParams
 
 #: Axis names that differ from their field's name: field -> axis (the command line's spelling).
