@@ -13,8 +13,8 @@ motors in closed loop, once with and once without the force sensors.
 Each has its own leg-muscle model (:data:`EXPERIMENT_MUSCLES`); the
 ``muscle`` override runs it on another (``"physiological"`` included), and
 ``rule`` picks the learning rule of :data:`reflexlite.learner.RULES`.
-Their settings are an :class:`ExperimentConfig` (:mod:`reflexlite.experiment_config`,
-imported here too).
+Their settings are an :class:`ExperimentConfig` (defined in
+``reflexlite.experiment_config``; import it from either).
 
 Every random draw comes from the seed, so a seed gives identical results in
 any process.

@@ -1,0 +1,43 @@
+"""Many-seed studies: the measurements behind the book's claims, one small record per run.
+
+:func:`outcome` runs one experiment (learning stage, connectivity check,
+reflex tests) and boils it down to a JSON-ready dict: the learned and
+expected sign matrices, the noise bands, the twitch responses of Figures 6
+and 7 for both legs, and per reflex test the commands and their force parts.
+:func:`gain_scan` runs one learning stage and the reflex test at several
+gains; :func:`rule_comparison` one learning stage and every learning rule on
+it, :func:`first_reflexes` each rule's first reflex command. :func:`run_study`
+runs any of them over many configurations and seeds on a local process pool
+(the sweep's engines) and keeps every record in a cache directory (a sweep
+store), so that the book's pages (and a rebuild) share the runs.
+:func:`stretch_reflex`, :func:`loop_growth`, :func:`no_significant_effect`,
+:func:`success_curve`, :func:`cliff` and :func:`half_point` judge the records.
+
+Every record depends only on its configuration and seed (and the code):
+identical whatever process computed it.
+
+Modules (every name above is importable from ``reflexlite.studies``):
+
+- ``records`` -- what one run measures: the study functions;
+- ``runner`` -- :func:`run_study`, cached and in parallel;
+- ``verdicts`` -- the criteria by which the book judges the records.
+"""
+
+from .records import first_reflexes, gain_scan, outcome, rule_comparison, twitch_response
+from .runner import run_study
+from .verdicts import cliff, half_point, loop_growth, no_significant_effect, stretch_reflex, success_curve
+
+__all__ = [
+    "cliff",
+    "first_reflexes",
+    "gain_scan",
+    "half_point",
+    "loop_growth",
+    "no_significant_effect",
+    "outcome",
+    "rule_comparison",
+    "run_study",
+    "stretch_reflex",
+    "success_curve",
+    "twitch_response",
+]
