@@ -10,8 +10,8 @@ it, :func:`first_reflexes` each rule's first reflex command. :func:`run_study`
 runs any of them over many configurations and seeds on a local process pool
 (the sweep's engines) and keeps every record in a cache directory (a sweep
 store), so that the book's pages (and a rebuild) share the runs.
-:func:`stretch_reflex`, :func:`loop_growth`, :func:`no_significant_effect`,
-:func:`success_curve`, :func:`cliff` and :func:`half_point` judge the records.
+``stretch_reflex``, ``loop_growth``, ``no_significant_effect``,
+``success_curve``, ``cliff`` and ``half_point`` judge the records.
 
 Every record depends only on its configuration and seed (and the code):
 identical whatever process computed it.
