@@ -27,17 +27,17 @@ from .records import first_reflexes, gain_scan, outcome, rule_comparison, twitch
 from .runner import run_study
 from .verdicts import cliff, half_point, loop_growth, no_significant_effect, stretch_reflex, success_curve
 
-__all__ = [
-    "cliff",
-    "first_reflexes",
-    "gain_scan",
-    "half_point",
-    "loop_growth",
-    "no_significant_effect",
+__all__ = [  # in the order of the API page: the study functions, the runner, the verdicts
+    "twitch_response",
     "outcome",
+    "gain_scan",
     "rule_comparison",
+    "first_reflexes",
     "run_study",
     "stretch_reflex",
+    "loop_growth",
+    "no_significant_effect",
     "success_curve",
-    "twitch_response",
+    "cliff",
+    "half_point",
 ]
