@@ -9,6 +9,8 @@
   lengths and moment arms;
 - :mod:`~reflexlite.bodies.limb` -- a chain with its muscles: an independent
   subsystem with its own state and right-hand side;
+- :mod:`~reflexlite.bodies.assembly` -- that right-hand side assembled from the
+  laws, specialised by the number of joints;
 - :mod:`~reflexlite.bodies.planar` -- limbs by side on a fixed pelvis;
 - :mod:`~reflexlite.bodies.hip` -- the thesis's hip (one segment per leg);
 - :mod:`~reflexlite.bodies.leg` -- the six-muscle leg (thigh, shank, hip, knee).

@@ -20,13 +20,13 @@ stretches a muscle with one of its externals);
 from __future__ import annotations
 
 import itertools
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .assembly import assemble
 from .chain import Chain
-from .paths import _MIN_PIECE, MusclePath, angle_law, lengthening_speed, moment_arms, path_law, path_length
+from .paths import _MIN_PIECE, MusclePath, lengthening_speed, moment_arms, path_law, path_length
 
 # Every bad input raises ValueError, even a wrong type (the package's convention).
 # ruff: noqa: TRY004
@@ -358,98 +358,9 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
         if len(kernels) != len(self.all_names):
             raise ValueError(f"kernels must hold one law per muscle ({len(self.all_names)}), "
                              f"got {len(kernels)}")
-        paths = [p for _, p in self.muscles + self.externals]
-        if n == 1:
-            angle_laws = [angle_law(p, chain) for p in paths]
-            joint = chain.joints[0]
-            if all(law is not None for law in angle_laws) and not joint.stiffness and joint.limits is None:
-                (gs,), (h,) = (gravity * s for s in chain.first_moments), chain.joint_inertias
-                return _step_hip(tuple(zip(angle_laws, kernels)), gs, joint.damping, 1.0 / h, *index)
-            muscles = tuple(zip((path_law(p, chain) for p in paths), kernels))
-            return _step_one(muscles, chain.frames_law(), *chain.passive_law(gravity), *index)
-        muscles = tuple(zip((path_law(p, chain) for p in paths), kernels))
-        kin, acc = chain.frames_law(), chain.dynamics_law(gravity)
-        if n == 2:
-            return _step_two(muscles, kin, acc, *index)
-        return _step_any(muscles, kin, acc, n, index)
+        return assemble(chain, [p for _, p in self.muscles + self.externals], kernels, gravity, index)
 
 
 def _piece_lengths(path, chain):
     pts = [chain.point_position(f, p, np.zeros(chain.n_joints)) for f, p in path.points]
     return [float(np.hypot(b[0] - a[0], b[1] - a[1])) for a, b in itertools.pairwise(pts)]
-
-
-# The assembly, specialised by the number of joints so that the common cases
-# (the hip, the leg) run without inner loops over joints. Each is an in-place
-# step over Python lists at given positions (Limb.rhs_step).
-
-
-def _step_hip(muscles, gs, b, inv_h, iq, iw):
-    # one joint, no spring or limits, every path from the pelvis to the segment (the thesis's
-    # hip): HipModel's arithmetic in its order, with the angle laws of reflexlite.body
-    cos, sin = math.cos, math.sin
-
-    def step(y, dy):
-        q = y[iq]
-        w = y[iw]
-        c, s = cos(q), sin(q)
-        torque = -gs * s - b * w
-        for path, kernel in muscles:
-            length, dlength = path(c, s)
-            torque -= kernel(length, dlength * w, y, dy) * dlength
-        dy[iq] = w
-        dy[iw] = torque * inv_h
-
-    return step
-
-
-def _step_one(muscles, kin, passive, inv_h, iq, iw):
-    # the hip model's arithmetic in its order (see Chain.passive_law)
-    def step(y, dy):
-        q, w = y[iq], y[iw]
-        F = kin(q)
-        torque = passive(F, q, w)
-        for path, kernel in muscles:
-            length, (g,) = path(F)
-            torque -= kernel(length, g * w, y, dy) * g
-        dy[iq] = w
-        dy[iw] = torque * inv_h
-
-    return step
-
-
-def _step_two(muscles, kin, acc, i1, i2, j1, j2):
-    def step(y, dy):
-        q1, q2, w1, w2 = y[i1], y[i2], y[j1], y[j2]
-        F = kin(q1, q2)
-        t1 = t2 = 0.0
-        for path, kernel in muscles:
-            length, (g1, g2) = path(F)
-            force = kernel(length, g1 * w1 + g2 * w2, y, dy)
-            t1 -= force * g1
-            t2 -= force * g2
-        dy[i1], dy[i2] = w1, w2
-        dy[j1], dy[j2] = acc(F, q1, q2, w1, w2, t1, t2)
-
-    return step
-
-
-def _step_any(muscles, kin, acc, n, index):
-    iq, iw = index[:n], index[n:]
-
-    def step(y, dy):
-        q, w = [y[i] for i in iq], [y[i] for i in iw]
-        F = kin(*q)
-        tau = [0.0] * n
-        for path, kernel in muscles:
-            length, g = path(F)
-            force = kernel(length, sum(gk * wk for gk, wk in zip(g, w)), y, dy)
-            for k in range(n):
-                tau[k] -= force * g[k]
-        ddq = acc(F, *q, *w, *tau)
-        for i, wk in zip(iq, w):
-            dy[i] = wk
-        for i, ak in zip(iw, ddq):
-            dy[i] = ak
-
-    return step
