@@ -2,8 +2,12 @@
 
 - :mod:`~reflexlite.bodies.parts` -- segments and hinges (mass properties,
   damping, springs, smooth limits);
+- :mod:`~reflexlite.bodies.kinematics` -- a chain's coordinates and the frames
+  of its segments (its geometry);
 - :mod:`~reflexlite.bodies.chain` -- one limb's rigid-body mechanics (the
   equations of motion, derived there) in NumPy;
+- :mod:`~reflexlite.bodies.energy` -- a chain's energies and statics (the
+  hanging posture);
 - :mod:`~reflexlite.bodies.scalar` -- the same on floats, for the right-hand side;
 - :mod:`~reflexlite.bodies.paths` -- muscle paths through via points, their
   lengths and moment arms;
@@ -109,8 +113,9 @@ two-joint muscle), the learned Q, the morphology-change figure and the
 reflex response.
 """
 
-from .chain import PELVIS, Chain, Joint, Segment, frames
+from .chain import PELVIS, Chain, Joint, Segment
 from .hip import hip_body, hip_limb
+from .kinematics import frames
 from .leg import leg_body, leg_limb
 from .limb import Limb
 from .paths import MusclePath, lengthening_speed, moment_arms, path_law, path_length

@@ -1,21 +1,10 @@
 """One limb's mechanics: a planar serial chain of rigid segments on hinges.
 
-Coordinates
------------
-The limb's frame has its first joint (the hip) at the origin, ``x`` forward
-and ``y`` up, as in :mod:`reflexlite.body`. Segment ``k`` (``k = 1..n``; the
-thigh, then the shank) hangs from joint ``k`` at its proximal end; joint
-``k + 1`` sits at its distal end, ``length_k`` further along its long axis.
-The joint angle ``q_k`` is the rotation of segment ``k`` relative to segment
-``k - 1`` (to the pelvis for ``k = 1``), counter-clockwise positive; all
-zero is the chain hanging straight down. At the hip, positive is flexion
-(the knee moves forward); at the knee, positive straightens the shank past
-the thigh's line (extension), so knee *flexion* is negative. The absolute
-angle of segment ``k`` is ``theta_k = q_1 + ... + q_k``, its long axis points
-along ``d(theta) = (sin theta, -cos theta)`` and its forward axis along
-``f(theta) = (cos theta, sin theta)``. A point fixed to segment ``k`` is given
-in segment coordinates ``(u, v)``: ``u`` forward of the long axis, ``v`` down
-along it from joint ``k``; its world position is ``p_k + u f + v d``.
+Coordinates (joint angles ``q``, absolute angles ``theta``, the axes ``d`` and
+``f`` of a segment, segment points ``(u, v)``) are those of
+:mod:`reflexlite.bodies.kinematics`. The energies derived below, the static
+torques and the hanging posture are methods :class:`Chain` inherits from
+:mod:`reflexlite.bodies.energy`.
 
 Equations of motion (Lagrange)
 ------------------------------
@@ -64,22 +53,22 @@ Two forms, one law
 ``n`` (tests, post-processing). :meth:`Chain.dynamics_law` returns the fast
 scalar form the simulator calls (:mod:`reflexlite.bodies.scalar`): closed
 form for one segment and the 2x2 solve by Cramer's rule for two, small NumPy
-for more. Both take the kinematics from :func:`frames`, the one
-implementation of the chain's geometry, shared with the muscle paths
-(:mod:`reflexlite.bodies.paths`); the scalar forms are checked against it
-(``tests/test_bodies_chain.py``). The segments and joints themselves are
-:mod:`reflexlite.bodies.parts`.
+for more. Both take the kinematics from
+:func:`~reflexlite.bodies.kinematics.frames`, the one implementation of the
+chain's geometry, shared with the muscle paths (:mod:`reflexlite.bodies.paths`);
+the scalar forms are checked against it (``tests/test_bodies_chain.py``).
+The segments and joints themselves are :mod:`reflexlite.bodies.parts`.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import root
 
 from . import scalar
+from .energy import ChainEnergy
+from .kinematics import frames
 from .parts import PELVIS, Joint, Segment
 
 # Every bad input raises ValueError, even a wrong type (the package's convention).
@@ -88,39 +77,8 @@ from .parts import PELVIS, Joint, Segment
 __all__ = ["PELVIS", "Chain", "Joint", "Segment", "frames"]
 
 
-def frames(q, lengths, cos=math.cos, sin=math.sin):
-    """Kinematics of a chain: one ``(cos theta, sin theta, x, y)`` per frame.
-
-    The one implementation of the chain's geometry. Frame 0 is the pelvis
-    (``(1, 0, 0, 0)``); frame ``k`` is segment ``k``: the cosine and sine of
-    its absolute angle and the world position of its proximal joint.
-
-    Parameters
-    ----------
-    q : sequence of float or of ndarray
-        Joint angles ``q_1 .. q_n`` (rad).
-    lengths : sequence of float
-        Segment lengths.
-    cos, sin : callable
-        ``math.cos``/``math.sin`` for floats (fast), ``np.cos``/``np.sin`` for arrays.
-
-    Returns
-    -------
-    list of tuple
-        ``n + 1`` frames.
-    """
-    out = [(1.0, 0.0, 0.0, 0.0)]
-    theta, x, y = 0.0, 0.0, 0.0
-    for qk, length in zip(q, lengths):
-        theta = theta + qk
-        c, s = cos(theta), sin(theta)
-        out.append((c, s, x, y))
-        x, y = x + length * s, y - length * c
-    return out
-
-
 @dataclass(frozen=True)
-class Chain:  # dataclass fields: numpydoc ignore=PR02
+class Chain(ChainEnergy):  # dataclass fields: numpydoc ignore=PR02
     """A serial chain of segments on hinges, hanging from a fixed pelvis.
 
     Parameters
@@ -320,107 +278,6 @@ class Chain:  # dataclass fields: numpydoc ignore=PR02
         H[np.diag_indices(self.n_joints)] = self._moments()[1]
         return H
 
-    def kinetic_energy(self, q, dq):
-        """Kinetic energy ``dtheta^T H dtheta / 2`` in J.
-
-        Parameters
-        ----------
-        q, dq : array_like, shape (n,) or (n, T)
-            Joint angles (rad) and speeds (rad/s).
-
-        Returns
-        -------
-        float or ndarray, shape (T,)
-            The kinetic energy in J.
-        """
-        theta = np.cumsum(self._q(q), axis=0)
-        w = np.cumsum(self._q(dq), axis=0)
-        first, diag = self._moments()
-        L = self.lengths
-        energy = 0.5 * sum(h * w[k] ** 2 for k, h in enumerate(diag))
-        for i in range(self.n_joints):
-            for k in range(i + 1, self.n_joints):
-                energy = energy + L[i] * first[k] * np.cos(theta[i] - theta[k]) * w[i] * w[k]
-        return energy
-
-    def potential_energy(self, q, gravity):
-        """Gravitational (zero hanging straight down), spring and limit energy in J.
-
-        Parameters
-        ----------
-        q : array_like, shape (n,) or (n, T)
-            Joint angles (rad).
-        gravity : float
-            Gravitational acceleration in m/s^2.
-
-        Returns
-        -------
-        float or ndarray, shape (T,)
-            The potential energy in J.
-        """
-        q = self._q(q)
-        theta = np.cumsum(q, axis=0)
-        first = self.first_moments
-        energy = sum(gravity * s * (1.0 - np.cos(theta[k])) for k, s in enumerate(first))
-        return energy + sum(j.potential_energy(q[k]) for k, j in enumerate(self.joints))
-
-    def static_torques(self, q, gravity):
-        """Joint torques of gravity, springs and limits (no motion: no damping).
-
-        Parameters
-        ----------
-        q : array_like, shape (n,) or (n, T)
-            Joint angles (rad).
-        gravity : float
-            Gravitational acceleration in m/s^2.
-
-        Returns
-        -------
-        ndarray, shape (n,) or (n, T)
-            The torque at each joint in N m.
-        """
-        q = self._q(q)
-        theta = np.cumsum(q, axis=0)
-        first = self.first_moments
-        grav = [-gravity * s * np.sin(theta[k]) for k, s in enumerate(first)]
-        # joint k carries the gravity torque of every segment beyond it
-        out = [sum(grav[k:]) for k in range(self.n_joints)]
-        return np.array([t + j.torque_law()(q[k], 0.0) for k, (t, j) in enumerate(zip(out, self.joints))])
-
-    def hanging_posture(self, gravity):
-        """Joint angles at which the bare chain (no muscles) hangs at rest.
-
-        Gravity against the joint springs: all zero unless a joint spring is
-        relaxed away from zero. Found by root finding from the straight posture.
-
-        Parameters
-        ----------
-        gravity : float
-            Gravitational acceleration in m/s^2.
-
-        Returns
-        -------
-        ndarray, shape (n,)
-            The hanging joint angles (rad).
-
-        Raises
-        ------
-        ValueError
-            If the root finding fails.
-        """
-        def torque(q):
-            return self.static_torques(q, gravity)
-
-        def jac(q, h=1e-6):  # an absolute step: hybr's relative one vanishes at q = 0
-            return np.column_stack([(torque(q + h * e) - torque(q - h * e)) / (2 * h)
-                                    for e in np.eye(len(q))])
-
-        sol = root(torque, np.zeros(self.n_joints), jac=jac, method="hybr", tol=1e-12)
-        # judged by the residual: near machine precision hybr may report slow progress
-        if np.max(np.abs(torque(sol.x))) > 1e-10:
-            raise ValueError(f"no hanging posture found for the chain: {sol.message}")
-        return sol.x
-
     def accelerations(self, q, dq, tau, gravity):
         """Joint accelerations (rad/s^2) for one state, NumPy statement of the equations of motion.
 
@@ -449,8 +306,6 @@ class Chain:  # dataclass fields: numpydoc ignore=PR02
         rhs = tau_theta - centrifugal - gravity * np.array(first) * np.sin(theta)
         ddtheta = np.linalg.solve(H, rhs)
         return np.diff(ddtheta, prepend=0.0)
-
-    # -- the fast scalar form -----------------------------------------------------------
 
     # -- the fast scalar forms (reflexlite.bodies.scalar) ---------------------------------
 

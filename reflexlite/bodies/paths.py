@@ -128,7 +128,7 @@ def path_law(path, chain):
     -------
     callable
         ``law(F) -> (length, dl_dq)``: from the frames ``F`` of
-        :func:`reflexlite.bodies.chain.frames` (floats or arrays), the path
+        :func:`reflexlite.bodies.kinematics.frames` (floats or arrays), the path
         length in m and the tuple of ``dl/dq_j`` in m/rad, one per joint (0.0
         for a joint the path does not span).
 

@@ -20,7 +20,7 @@ _PELVIS_FRAME = (1.0, 0.0, 0.0, 0.0)
 
 
 def frames_law(lengths, general):
-    """``kin(q_1, ..., q_n) -> F``: :func:`~reflexlite.bodies.chain.frames` for floats.
+    """``kin(q_1, ..., q_n) -> F``: :func:`~reflexlite.bodies.kinematics.frames` for floats.
 
     Parameters
     ----------
@@ -28,7 +28,7 @@ def frames_law(lengths, general):
         Segment lengths in m, proximal first.
     general : callable
         ``general(q, lengths)``, the frames of any chain
-        (:func:`~reflexlite.bodies.chain.frames`), for more than two segments.
+        (:func:`~reflexlite.bodies.kinematics.frames`), for more than two segments.
 
     Returns
     -------

@@ -29,7 +29,7 @@ from scipy.linalg import expm
 from scipy.optimize import root
 
 from .. import _validate as check
-from ..bodies.chain import frames
+from ..bodies.kinematics import frames
 from ..bodies.limb import Limb
 from ..bodies.paths import path_law
 from ..muscles import HillParams, muscle_params
