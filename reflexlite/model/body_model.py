@@ -1,69 +1,8 @@
-"""Models: a body and its muscles, as one object with a state and a right-hand side.
+"""The :class:`BodyModel`: a planar body and its muscles, with a state layout, a right-hand side and readouts.
 
-:class:`BodyModel` joins a planar body (a :class:`~reflexlite.bodies.PlanarBody`:
-limbs of rigid segments on hinges, with muscle paths) with a muscle model for
-the limbs' own muscles (Hill, ECCEROBOT, ...) and one for the external
-muscles (always Hill: they stand for the environment, not the robot). It
-knows the layout of the ODE state, builds the right-hand side for a fixed set
-of activations, for the whole body or limb by limb, and turns states into
-sensor channels. :class:`HipModel` is the thesis's two-leg hip, built from a
-:class:`~reflexlite.body.BodyParams` as it always was. Simulating is a
-separate function, :func:`reflexlite.simulate`; the integrators see only a
-right-hand side ``f(t, y)``, never the model.
-
-State layout: every limb's joint angles and speeds first, limb by limb
-(``q_R, dq_R, q_L, dq_L`` for the hip; ``q_Rhip, q_Rknee, dq_Rhip, dq_Rknee,
-q_Lhip, ...`` for chains of more than one joint), then the internal states
-of every muscle that has them, limb by limb in the limb's muscle order
-(``phi_RQ, w_RQ, ...`` for ECCEROBOT actuators). A limb's own state is its
-part of that, ``[q, dq, its muscles' states]``: the limbs share nothing but
-gravity, so each limb is an ODE of its own (:meth:`BodyModel.limb_rhs`), and
-:attr:`BodyModel.limb_states` says where each sits in the body's state.
-
-The right-hand side
--------------------
-:meth:`BodyModel.rhs` is ordinary Python built once per set of activations:
-for every limb, the in-place step of :meth:`~reflexlite.bodies.limb.Limb.rhs_step`
-(a closure over scalar constants: the joint angles to the muscles' path
-lengths and moment arms, the muscle laws' kernels to their forces, the
-torques to accelerations) bound to the limb's positions in the body's state.
-Python floats and no NumPy inside: with a dozen states, scalar arithmetic is
-several times faster than small-array NumPy. Every law is written once, in
-:mod:`reflexlite.bodies` and :mod:`reflexlite.muscles`; the model only
-assembles them. For the thesis's hip the arithmetic is, operation for
-operation, that of the hip model before the bodies were general
-(``tests/test_model_hip.py`` compares them bit for bit).
-
-Adding a muscle model (the extension point). A muscle model is a parameter
-record registered in :data:`reflexlite.muscles.MUSCLE_MODELS` whose
-``bind(hanging_length)`` returns the law of one muscle on one path (the
-record decides the rest length from the path's length at the limb's hanging
-posture, :meth:`~reflexlite.bodies.limb.Limb.hanging_lengths`). The law
-provides:
-
-- ``state_names``: names of its own ODE states (``()`` for none; the model
-  appends them to the state as ``{name}_{muscle}``, e.g. ``phi_RQ``), and
-  ``n_states``, their number;
-- ``initial_state()``: their values at rest;
-- ``kernel(activation, offset) -> k``: for a fixed activation, a function
-  ``k(length, speed, y, dy) -> force`` that returns the tension (N) from the
-  path length (m), its lengthening speed (m/s) and its states
-  ``y[offset:offset + n]``, and writes their derivatives into
-  ``dy[offset:offset + n]`` (``y`` and ``dy`` are Python lists);
-- ``force(activation, length, speed, y, offset)``: the same tension on
-  arrays of samples (for the sensors);
-- ``elastic_energy(length)``: energy stored in it (0 if not tracked);
-- optionally ``held_state(activation)``: its states when held still under
-  a constant activation, for :meth:`BodyModel.static_torque` and
-  :meth:`BodyModel.equilibrium` (default ``initial_state()``; a muscle whose
-  activation is a state returns it).
-
-A muscle with first-order activation dynamics, for example, declares
-``state_names = ("act",)`` and its kernel writes ``dy[offset] = (u - act) /
-tau``; nothing else changes: the state layout, the sensors and the
-integrators follow from ``state_names`` (``tests/test_model.py`` plugs in
-such a muscle). A new body is a :class:`~reflexlite.bodies.PlanarBody`; the
-muscle kernels and the integrators stay as they are.
+Its design (the state layout, how the right-hand side is built, the muscle
+law protocol) is the docstring of :mod:`reflexlite.model`; its sensors,
+static torques and equilibria are computed in its ``_readouts`` module.
 """
 
 from __future__ import annotations
@@ -73,17 +12,10 @@ from dataclasses import asdict
 
 import numpy as np
 
+from ..bodies import PlanarBody, hip_body
+from ..bodies.paths import angle_law, path_law
+from ..muscles import MUSCLE_MODELS, HillParams
 from ._readouts import channels, equilibrium, static_torque
-from .bodies import PlanarBody, hip_body
-from .bodies.paths import angle_law, path_law
-from .body import BodyParams
-from .channels import HIP
-from .muscles import MUSCLE_MODELS, HillParams
-
-#: Sensor channels of the thesis: forces (N) then lengths (m) of the leg muscles (``HIP.sensor_names``).
-SENSOR_NAMES = HIP.sensor_names
-#: Motor channels of the thesis: the leg muscles' commands (``HIP.motor_names``).
-MOTOR_NAMES = HIP.motor_names
 
 
 class _Muscle:
@@ -446,65 +378,3 @@ class BodyModel:
             The state of :meth:`equilibrium` with no activation.
         """
         return self.equilibrium()
-
-
-class HipModel(BodyModel):
-    """The thesis's planar two-leg hip with agonist/antagonist muscle pairs and external muscles.
-
-    A thin constructor: the :class:`BodyModel` of
-    :func:`~reflexlite.bodies.hip_body` built from the hip's parameter
-    record. Its right-hand side is, operation for operation, the hip model's
-    before the bodies were general, so ``simulate(..., limbs="joint")``
-    gives the old samples bit for bit; the default, limb by limb, differs
-    from them by the solver's tolerance only (:mod:`reflexlite.simulate`
-    states the measured differences) and learns the same signs.
-
-    Parameters
-    ----------
-    body : BodyParams, optional
-        Mechanics and geometry; defaults to ``BodyParams()``.
-    muscle : HillParams, EccerobotParams or PhysiologicalParams, optional
-        Model of the four leg muscles; defaults to ``HillParams()``.
-    external : HillParams, optional
-        Model of the four external muscles; defaults to ``HillParams()``.
-
-    Attributes
-    ----------
-    names : Channels
-        The names of the model's muscles, motors and sensors and which
-        muscle stretches which (:data:`reflexlite.channels.HIP`).
-
-    Notes
-    -----
-    Muscle rest lengths are fixed by the posture with both legs hanging
-    straight down (``q = 0``): a Hill muscle's passive rest length is
-    ``rest_fraction`` times its length there; an ECCEROBOT cord carries
-    ``pretension`` there with the spool at ``phi = 0``.
-    """
-
-    def __init__(self, body=None, muscle=None, external=None):
-        body = BodyParams() if body is None else body
-        if not isinstance(body, BodyParams):
-            raise ValueError(f"body must be a BodyParams, got {type(body).__name__}")
-        self._build(body, hip_body(body), muscle, external)
-
-    def describe(self):
-        """JSON-friendly summary of the model's parameters (for recording metadata).
-
-        Returns
-        -------
-        dict
-            The muscle model's name, the leg- and external-muscle parameter
-            records and the hip's :class:`~reflexlite.body.BodyParams`, with
-            tuples as lists (as a saved file reads back).
-        """
-        summary = {
-            "muscle_model": self.muscle_name,
-            "muscle": asdict(self.muscle),
-            "external": asdict(self.external),
-            "body": asdict(self.body),
-        }
-        return json.loads(json.dumps(summary))  # tuples become lists, as in a saved file
-
-    def __repr__(self):
-        return f"HipModel(muscle={self.muscle_name!r}, n_states={self.n_states})"

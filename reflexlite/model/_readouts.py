@@ -15,7 +15,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from .prediction.linear import rest_posture
+from ..prediction.linear import rest_posture
 
 
 def channels(model, states, activation):
