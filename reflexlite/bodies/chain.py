@@ -81,6 +81,9 @@ __all__ = ["PELVIS", "Chain", "Joint", "Segment", "frames"]
 class Chain(ChainEnergy):  # dataclass fields: numpydoc ignore=PR02
     """A serial chain of segments on hinges, hanging from a fixed pelvis.
 
+    Its energies, static torques and hanging posture are the methods of
+    :class:`~reflexlite.bodies.energy.ChainEnergy`.
+
     Parameters
     ----------
     segments : tuple of Segment
