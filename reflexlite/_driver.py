@@ -25,6 +25,8 @@ class Driver:
     def __init__(self, model, schedule, t_samples, integrate, rtol, atol, limbs, report):
         self.model, self.schedule, self.t = model, schedule, t_samples
         self.integrate, self.rtol, self.atol, self.report = integrate, rtol, atol, report
+        # the right-hand side may hand back one buffer if the integrator copies it at once
+        self.reuse = getattr(integrate, "copies_result", False)
         self.separate = limbs == "separate" and len(model.limb_states) > 1
         self.duration = schedule.duration
         self.n_legs = len(model.names.leg)
@@ -93,7 +95,7 @@ class Driver:
                 bounds = _snap(np.append(schedule.breaks[:-1][keep], self.duration), self.t, self.duration)
                 own = np.empty((len(index), len(self.t)))
                 runs[k] = _into(states, index, own,
-                                self._segments(lambda a, k=k: model.limb_rhs(k, a), bounds, y[index], own))
+                                self._segments(lambda a, k=k: model.limb_rhs(k, a, reuse=self.reuse), bounds, y[index], own))
             self._run_limbs(runs)
         motor = np.empty((len(self.t), self.n_legs))
         read_with = np.empty((len(schedule.levels[0]), len(self.t)))  # activations in effect as it is read
@@ -148,7 +150,7 @@ class Driver:
         horizon = end
         if stop > start and self.t[stop - 1] >= end and ahead >= start:  # (`end` off the grid: no further)
             horizon = max(end, min(limit, float(self.t[ahead])))
-        first, last, states = self._segment(self.model.limb_rhs(k, levels), a, horizon, y)
+        first, last, states = self._segment(self.model.limb_rhs(k, levels, reuse=self.reuse), a, horizon, y)
         run = self._runs[k] = _LimbRun(own, reach, first, last, horizon, states)
         return start, stop, run.read(self.t, start, stop, end)
 

@@ -256,6 +256,25 @@ def test_closed_loop_does_not_restart_a_quiet_limb(monkeypatch):
     np.testing.assert_allclose(separate.sensor, joint.sensor, atol=1e-5)
 
 
+@pytest.mark.parametrize("muscle", ["hill", "eccerobot"])
+def test_a_reused_derivative_buffer_changes_no_bit(muscle, monkeypatch):
+    # odeint copies f's result at once, so a limb without muscle states may hand back one
+    # buffer (faster); the samples are the bits of a new list per call
+    from reflexlite.integrators import METHODS
+
+    model = HipModel(muscle=HillParams() if muscle == "hill" else EccerobotParams())
+    a = np.array([1.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0])
+    y = model.rest_state()[model.limb_states[0]] + 0.01
+    reused, fresh = model.limb_rhs(0, a, reuse=True), model.limb_rhs(0, a)
+    first = reused(0.0, y)
+    np.testing.assert_array_equal(first, fresh(0.0, y))
+    assert (reused(0.0, y + 0.1) is first) == (muscle == "hill")  # ECCEROBOT has spool states: lists
+    sched = Schedule.from_segments([(0.5, {}), (0.5, {"RQ": 1.5, "LE2": 1.0}), (1.0, {})])
+    rec = simulate(model, sched)
+    monkeypatch.setattr(METHODS["odeint"], "copies_result", False)
+    np.testing.assert_array_equal(rec.sensor, simulate(model, sched).sensor)
+
+
 def test_controller_sees_the_sensors_just_read():
     seen = []
 

@@ -293,7 +293,7 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
 
     # -- the right-hand side ------------------------------------------------------------
 
-    def rhs(self, gravity, kernels, n_states=None):
+    def rhs(self, gravity, kernels, n_states=None, *, reuse=False):
         """Right-hand side ``f(t, y)`` of this limb alone, for fixed muscle laws.
 
         Parameters
@@ -307,18 +307,33 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
             states at offsets ``>= 2 n``).
         n_states : int, optional
             Length of the limb's state; default ``2 n`` (no muscle states).
+        reuse : bool
+            Allow ``f`` to return one ndarray that it overwrites at every
+            call, for a caller that copies the result before calling again
+            (:func:`scipy.integrate.odeint` does). It does so where the limb
+            has no muscle states: two stores into an array cost less than
+            turning a new list into one (Experiment 1's learning stage: 10 %
+            less time, the same bits); with muscle states, a list is cheaper.
 
         Returns
         -------
         callable
-            ``f(t, y) -> list``: ``y`` is ``[q, dq, muscle states]`` (an
-            ndarray or a list).
+            ``f(t, y) -> list`` (or the reused ndarray): ``y`` is ``[q, dq,
+            muscle states]`` (an ndarray or a list).
         """
         n = self.chain.n_joints
         n_states = 2 * n if n_states is None else int(n_states)
         if n_states < 2 * n:
             raise ValueError(f"n_states must be at least 2 n = {2 * n}, got {n_states}")
         step = self.rhs_step(gravity, kernels)
+        if reuse and n_states == 2 * n:
+            out = np.zeros(n_states)
+
+            def f(t, y):
+                step(y.tolist(), out)
+                return out
+
+            return f
 
         def f(t, y):
             try:

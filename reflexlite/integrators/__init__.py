@@ -5,7 +5,9 @@ Every entry of :data:`METHODS` has the signature
 ``dy/dt = f(t, y)`` on ``[a, b]`` from ``y`` and returns the states at
 ``t_eval`` (shape ``(n, len(t_eval))``) and its number of right-hand-side
 evaluations. It sees the right-hand side only, never the model, in the
-manner of :mod:`scipy.integrate`. One driver a file:
+manner of :mod:`scipy.integrate`. An entry whose ``copies_result`` is true
+copies ``f``'s result before it calls ``f`` again, so ``f`` may return one
+buffer it overwrites (the driver then asks the model for such an ``f``). One driver a file:
 
 - :mod:`~reflexlite.integrators.odeint` -- ``"odeint"``, ODEPACK's LSODA
   through :func:`scipy.integrate.odeint` (the default; the fastest);

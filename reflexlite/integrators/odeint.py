@@ -55,3 +55,9 @@ def integrate(f, a, b, y, t_eval, rtol, atol):
     if info["message"] != "Integration successful.":
         raise RuntimeError(f"odeint (LSODA) failed on [{a}, {b}] s: {info['message']}")
     return sol[1:].T, int(info["nfe"][-1])
+
+
+#: ODEPACK's wrapper copies ``f``'s result into its own array before it calls
+#: ``f`` again, so ``f`` may return one buffer it overwrites
+#: (:meth:`reflexlite.bodies.Limb.rhs`'s ``reuse``).
+integrate.copies_result = True

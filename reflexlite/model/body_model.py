@@ -249,7 +249,7 @@ class BodyModel:
 
         return f
 
-    def limb_rhs(self, limb, activation):
+    def limb_rhs(self, limb, activation, *, reuse=False):
         """Right-hand side ``f(t, y)`` of one limb alone, on its own state (:attr:`limb_states`).
 
         Parameters
@@ -258,16 +258,20 @@ class BodyModel:
             Index of the limb, in ``planar.sides`` order.
         activation : array_like, shape (len(names.actuators),)
             Activations of all muscles; the limb reads its own.
+        reuse : bool
+            Allow ``f`` to return one buffer it overwrites at every call, for
+            an integrator that copies the result at once
+            (:meth:`reflexlite.bodies.Limb.rhs`).
 
         Returns
         -------
         callable
-            ``f(t, y) -> list`` with ``y = state[limb_states[limb]]``.
+            ``f(t, y) -> list`` (or the reused ndarray) with ``y = state[limb_states[limb]]``.
         """
         a = self._activations(activation)
         lm = self._limbs[limb]
         kernels = [m.law.kernel(a[m.column], m.local) for m in lm.muscles]
-        return lm.limb.rhs(self.planar.gravity, kernels, lm.n_states)
+        return lm.limb.rhs(self.planar.gravity, kernels, lm.n_states, reuse=reuse)
 
     def channels(self, states, activation):
         """Every output channel at the given states, for one set of activations.
