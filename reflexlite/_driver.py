@@ -94,8 +94,8 @@ class Driver:
                 keep = np.append(True, np.any(levels[1:] != levels[:-1], axis=1))
                 bounds = _snap(np.append(schedule.breaks[:-1][keep], self.duration), self.t, self.duration)
                 own = np.empty((len(index), len(self.t)))
-                runs[k] = _into(states, index, own,
-                                self._segments(lambda a, k=k: model.limb_rhs(k, a, reuse=self.reuse), bounds, y[index], own))
+                rhs = lambda a, k=k: model.limb_rhs(k, a, reuse=self.reuse)  # noqa: E731 - one per limb
+                runs[k] = _into(states, index, own, self._segments(rhs, bounds, y[index], own))
             self._run_limbs(runs)
         motor = np.empty((len(self.t), self.n_legs))
         read_with = np.empty((len(schedule.levels[0]), len(self.t)))  # activations in effect as it is read
