@@ -100,7 +100,7 @@ def fig_success_curves(curves, fig=None):
     Parameters
     ----------
     curves : dict
-        Threshold T -> list of summary rows (:func:`reflexlite.sweep.store.summarize`
+        Threshold T -> list of summary rows (:func:`reflexlite.sweep.results.summarize`
         by ``p``): ``p``, ``rate``, ``low``, ``high``, ``score``,
         ``score_low``, ``score_high``.
     fig : Figure, optional

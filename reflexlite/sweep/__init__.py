@@ -133,20 +133,18 @@ from .grid import (
     run_key,
 )
 from .parameters import ALIASES, DEFAULT_AXES, Axis, axes, experiment_config, run_params
-from .store import (
+from .results import (
     COLUMNS,
     OUTCOMES,
     SUMMARY_COLUMNS,
-    RunStore,
-    check_record,
     csv_text,
     format_summary,
     load_results,
-    locked,
     result_columns,
     row,
     summarize,
 )
+from .store import RunStore, check_record, locked
 
 __all__ = [
     "ALIASES", "COLUMNS", "CONNECT_TIMEOUT", "DEFAULT_AXES", "DEFAULT_P", "DEFAULT_SEEDS", "EXPERIMENT",
@@ -243,7 +241,7 @@ def run_sweep(grid, out, *, workers=None, scheduler=None, retry_errors=False, pr
     Rows
         One dict per run of the grid that has a record (every run, unless an
         engine lost some), in grid order, over the grid's
-        :func:`~reflexlite.sweep.store.result_columns`. Its ``report``
+        :func:`~reflexlite.sweep.results.result_columns`. Its ``report``
         attribute says what was reused, computed and failed.
 
     Raises

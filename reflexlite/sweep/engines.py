@@ -24,7 +24,7 @@ from .. import __version__
 from ..experiments import run_experiment
 from .grid import EXPERIMENT, SCHEMA, code_fingerprint, run_key
 from .parameters import experiment_config
-from .store import COUNTS
+from .results import COUNTS
 
 #: Seconds to wait for a Dask scheduler before giving up.
 CONNECT_TIMEOUT = 10

@@ -1,16 +1,16 @@
-"""The run store and the tables: ``OUT/runs/<key>.json``, ``results.csv``, ``summary.csv`` and the lock.
+"""The run store: ``OUT/runs/<key>.json``, each file checked before it is used, and the lock on ``OUT``.
 
 Every run file is checked before it is used (:func:`check_record`): its
 layout, the types and ranges of its outcomes, and its key recomputed from
 its own parameters and seed. A file that fails is not used; the sweep
-reports it and computes the run again.
+reports it and computes the run again. The tables built from the run
+records (``results.csv``, ``summary.csv``) are :mod:`reflexlite.sweep.results`
+(re-exported here).
 """
 
 from __future__ import annotations
 
 import contextlib
-import csv
-import io
 import json
 import math
 import numbers
@@ -19,46 +19,21 @@ from pathlib import Path
 
 from .. import __version__
 from .._atomic import write_text_atomic
-from ..stats import mean_interval, wilson_interval
 from .grid import EXPERIMENT, SCHEMA, code_fingerprint, run_key
-from .parameters import DEFAULT_AXES, axes, experiment_config, run_params
+from .parameters import experiment_config, run_params
+from .results import COUNTS, OUTCOMES, format_summary, load_results, result_columns, summarize
+
+# the tables' names that lived here before sweep/results.py, for old imports
+__all__ = ["COUNTS", "LOCK", "OUTCOMES", "JsonStore", "RunStore", "check_record", "format_summary",
+           "load_results", "locked", "result_columns", "summarize"]
 
 try:
     import fcntl
 except ImportError:  # pragma: no cover - not POSIX: no lock
     fcntl = None
 
-#: Outcome columns of results.csv, after the parameters and the seed.
-OUTCOMES = ("correct", "score", "false_connections", "missing_connections", "wrong_signs", "cross_leg")
-
-#: Outcomes counted as integers (the rest: correct a bool, score a float).
-COUNTS = OUTCOMES[2:]
-
-#: Every column of results.csv for a grid of the default axes, in order.
-COLUMNS = ("p", "seed", *DEFAULT_AXES[1:], *OUTCOMES, "error", "key")
-
-#: Columns of summary.csv after the parameters.
-SUMMARY_COLUMNS = ("runs", "errors", "correct", "rate", "low", "high", "score", "score_low", "score_high")
-
 #: Name of the lock file in OUT.
 LOCK = ".lock"
-
-
-def result_columns(names):
-    """Columns of results.csv for a grid with the axes ``names`` (``p`` first, then the seed).
-
-    Parameters
-    ----------
-    names : sequence of str
-        The grid's axis names (``p`` among them or not).
-
-    Returns
-    -------
-    tuple of str
-        ``p``, ``seed``, the other axes in order, the outcomes, ``error`` and ``key``.
-    """
-    rest = [n for n in names if n != "p"]
-    return ("p", "seed", *rest, *OUTCOMES, "error", "key")
 
 
 class JsonStore:
@@ -284,160 +259,3 @@ def locked(out, log):
         yield
     finally:
         os.close(fd)  # releases the lock
-
-
-# --------------------------------------------------------------------------- tables
-
-def row(record, columns):
-    """The results.csv row of a run record, as a dict over ``columns``.
-
-    Parameters
-    ----------
-    record : dict
-        A checked run record (``params``, ``seed``, ``status``, the outcomes, ``key``).
-    columns : sequence of str
-        The columns of the table (:func:`result_columns`).
-
-    Returns
-    -------
-    dict
-        Column name -> value; the outcomes are None for a failed run.
-    """
-    out = dict(record["params"])
-    out["seed"] = record["seed"]
-    ok = record["status"] == "ok"
-    for name in OUTCOMES:
-        out[name] = record.get(name) if ok else None
-    out["error"] = record.get("error") or ""
-    out["key"] = record["key"]
-    return {c: out[c] for c in columns}
-
-
-def _cell(value):
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "1" if value else "0"
-    return str(value)
-
-
-def csv_text(columns, rows):
-    """CSV text of ``rows`` (dicts) over ``columns``: booleans as 1/0, None as an empty cell.
-
-    Parameters
-    ----------
-    columns : sequence of str
-        The header, and the keys read from each row.
-    rows : iterable of dict
-        The rows, each with every name of ``columns``.
-
-    Returns
-    -------
-    str
-        The CSV text, header first, one line per row (LF line endings).
-    """
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(columns)
-    for r in rows:
-        writer.writerow([_cell(r[c]) for c in columns])
-    return buf.getvalue()
-
-
-def _parse_cell(column, text):
-    axis = axes().get(column)
-    if text == "":
-        return "" if column in ("error", "key") else None
-    if column == "correct" or (axis is not None and axis.kind is bool):
-        return text == "1"
-    if column in ("seed", *COUNTS, "runs", "errors") or (axis is not None and axis.kind is int):
-        return int(text)
-    if column in ("error", "key") or (axis is not None and axis.kind is str):
-        return text
-    return float(text)
-
-
-def load_results(out):
-    """Rows of ``OUT/results.csv`` (or of the CSV file ``out``) as dicts with typed values.
-
-    Parameters
-    ----------
-    out : path
-        The sweep's output directory, or a results (or summary) CSV file.
-
-    Returns
-    -------
-    list of dict
-        One dict per row: ``correct`` a bool (None for a run that raised),
-        counts and seeds ints, parameters of their axis's type (None where
-        empty).
-    """
-    path = Path(out)
-    if path.is_dir():
-        path = path / "results.csv"
-    with open(path, newline="", encoding="utf-8") as fh:
-        return [{c: _parse_cell(c, v) for c, v in r.items()} for r in csv.DictReader(fh)]
-
-
-def summarize(rows, by=None):
-    """Success rate and mean score per grid point, in the rows' order.
-
-    Parameters
-    ----------
-    rows : list of dict
-        results.csv rows (:func:`load_results`, or what ``run_sweep`` returns).
-    by : sequence of str, optional
-        Grouping columns; default every axis column of the rows.
-
-    Returns
-    -------
-    list of dict
-        Per group: the ``by`` columns plus ``runs``, ``errors``,
-        ``correct``, ``rate`` (correct / runs without error; nan if none) and
-        its Wilson 95 % interval ``low``, ``high``, and ``score`` (the mean
-        per-entry score) with its 95 % interval ``score_low``,
-        ``score_high`` (:func:`~reflexlite.stats.mean_interval`).
-    """
-    if by is None:
-        by = [c for c in (rows[0] if rows else ()) if c in axes()]
-    by = list(by)
-    groups = {}
-    for r in rows:
-        groups.setdefault(tuple(r[c] for c in by), []).append(r)
-    out = []
-    for key, members in groups.items():
-        done = [r for r in members if not r["error"]]
-        k = sum(bool(r["correct"]) for r in done)
-        low, high = wilson_interval(k, len(done))
-        rate = k / len(done) if done else float("nan")
-        score, score_low, score_high = mean_interval([r["score"] for r in done])
-        out.append({**dict(zip(by, key)), "runs": len(members), "errors": len(members) - len(done),
-                    "correct": k, "rate": rate, "low": low, "high": high,
-                    "score": score, "score_low": score_low, "score_high": score_high})
-    return out
-
-
-def format_summary(summary, columns):
-    """The summary as a fixed-width text table.
-
-    Parameters
-    ----------
-    summary : list of dict
-        :func:`summarize` rows.
-    columns : sequence of str
-        The parameter columns to show (the swept axes).
-
-    Returns
-    -------
-    str
-    """
-    head = [*columns, "runs", "errors", "correct", "rate", "95% CI", "score"]
-    body = []
-    for s in summary:
-        cells = [_cell(s[c]) for c in columns]
-        ci = "-" if math.isnan(s["low"]) else f"[{s['low']:.2f}, {s['high']:.2f}]"
-        rate = "-" if math.isnan(s["rate"]) else f"{s['rate']:.2f}"
-        score = "-" if math.isnan(s["score"]) else f"{s['score']:.3f}"
-        body.append([*cells, str(s["runs"]), str(s["errors"]), str(s["correct"]), rate, ci, score])
-    widths = [max(len(r[i]) for r in [head, *body]) for i in range(len(head))]
-    return "\n".join("  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in [head, *body])
