@@ -23,20 +23,13 @@ Quadriceps and Biceps lengths.
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
 from .. import _validate as check
-from ..body import BodyParams
 from ..recording import Recording
+from ._animation_column import Column, sample_index
 from ._common import subscript
 from ._connectivity_so_far import ConnectivitySoFar
-from .chain_pose import layout_from_metadata
-from .pose import HipLayout
-
-#: Grey of a relaxed muscle; an active one moves towards its own colour.
-_RELAXED = np.array([0.78, 0.78, 0.78])
 
 
 def animate(recordings, *, titles=None, layout=None, limbs=None, start=None, stop=None, fps=10, speed=1.0,
@@ -101,7 +94,7 @@ def animate(recordings, *, titles=None, layout=None, limbs=None, start=None, sto
         raise ValueError(f"learner needs exactly one recording, got {len(recs)}")
     fps = check.positive("fps", fps)
     frame_times = _frame_times(recs[0], times, start, stop, fps, check.positive("speed", speed))
-    columns = [_Column(r, t, layout, limbs) for r, t in zip(recs, titles)]
+    columns = [Column(r, t, layout, limbs) for r, t in zip(recs, titles)]
     matrix = None if learner is None else ConnectivitySoFar(recs[0], learner, rest_until, learn_sensors)
     return RecordingAnimation(columns, frame_times, fps, check.positive("window", window), matrix,
                               check.positive("dpi", dpi), figsize)
@@ -124,61 +117,6 @@ def _frame_times(rec, times, start, stop, fps, speed):
     return t0 + step * np.arange(int(np.floor((t1 - t0) / step + 1e-9)) + 1)
 
 
-def _sample_index(time, t):
-    """Index of the last sample at or before each of ``t`` (the first sample before the recording)."""
-    tol = 1e-9 * max(1.0, float(np.max(np.abs(time))))
-    return np.clip(np.searchsorted(time, np.asarray(t) + tol, side="right") - 1, 0, time.size - 1)
-
-
-class _Column:
-    """One recording: its layout, joint angles and the signals drawn."""
-
-    def __init__(self, rec, title, layout, limbs):
-        self.rec, self.title = rec, title
-        recover = True
-        if layout is None:
-            layout = layout_from_metadata(rec.metadata)
-            if layout is None:
-                warnings.warn("the recording carries no body parameters (metadata['model']['body']); "
-                              "drawing the default BodyParams()", RuntimeWarning, stacklevel=3)
-                layout, recover = HipLayout(BodyParams()), False
-        self.layout = layout
-        self.limbs = tuple(layout.limbs) if limbs is None else tuple(limbs)
-        if not self.limbs:
-            raise ValueError("limbs must name at least one limb")
-        self.signals = {name: rec.channel(name) for name in rec.names}
-        self.signals.update(self._angles(recover))
-
-    def _angles(self, recover):
-        wanted = [c for limb in self.limbs for c in self.layout.angle_channels(limb)]
-        missing = [c for c in wanted if c not in self.signals]
-        if not missing:
-            return {}
-        where = f"recording {self.title!r}" if self.title else "the recording"
-        hint = (f"{where} lacks the joint-angle channel(s) {', '.join(missing)}; record them with "
-                f"simulate(..., extra=('kinematics',))")
-        if not (recover and hasattr(self.layout, "recover_angles")):
-            raise ValueError(hint + " (the angles cannot be recovered without the body's geometry)")
-        try:
-            return self.layout.recover_angles(self.rec)
-        except ValueError as exc:
-            raise ValueError(f"{hint} ({exc})") from None
-
-    def muscles(self, limb):
-        return self.layout.muscles(limb)
-
-    def angles(self, limb, k):
-        return [float(self.signals[c][k]) for c in self.layout.angle_channels(limb)]
-
-    def trace_groups(self, limb):
-        """(label, channels, scale) of a limb's trace panels: activations, forces, angles."""
-        muscles = self.muscles(limb)
-        groups = [("activation", [f"M_{m}" for m in muscles if f"M_{m}" in self.signals], 1.0),
-                  ("force (N)", [f"F_{m}" for m in muscles if f"F_{m}" in self.signals], 1.0),
-                  ("angle (°)", list(self.layout.angle_channels(limb)), 180.0 / np.pi)]
-        return [g for g in groups if g[1]]
-
-
 class RecordingAnimation:
     """A built animation: its figure, frame times and renderers.
 
@@ -187,7 +125,7 @@ class RecordingAnimation:
 
     Parameters
     ----------
-    columns : list of _Column
+    columns : list of Column
         One per recording drawn side by side: the recording, its title,
         layout and limbs.
     times : ndarray
@@ -219,7 +157,7 @@ class RecordingAnimation:
         from matplotlib.figure import Figure
 
         self.columns, self.times, self.fps, self.window, self._matrix = columns, times, fps, window, matrix
-        self._index = [_sample_index(c.rec.time, times) for c in columns]
+        self._index = [sample_index(c.rec.time, times) for c in columns]
         n_limbs = sum(len(c.limbs) for c in columns)
         n_rows = max(len(c.trace_groups(limb)) for c in columns for limb in c.limbs)
         width = 2.4 * n_limbs + (3.0 if matrix is not None else 0.0)
@@ -243,33 +181,20 @@ class RecordingAnimation:
         ratios = [1.0] * (n_cols - (self._matrix is not None)) + ([1.45] if self._matrix is not None else [])
         grid = fig.add_gridspec(1 + n_rows, n_cols, height_ratios=[2.2] + [1.0] * n_rows, width_ratios=ratios)
         self.limb_artists, self._trace_axes, self._now = [], [], []
-        force_max = max(self._max(c, "F_") for c in self.columns)
-        act_max = max(self._max(c, "M_") for c in self.columns)
+        force_max = max(c.signal_max("F_") for c in self.columns)
+        act_max = max(c.signal_max("M_") for c in self.columns)
         col = 0
         for ci, column in enumerate(self.columns):
             art, axes, now = {}, [], []
             for limb in column.limbs:
-                art[limb] = self._limb_artists(fig.add_subplot(grid[0, col]), ci, column, limb,
-                                               force_max, act_max)
+                art[limb] = column.limb_artists(fig.add_subplot(grid[0, col]), limb, self._index[ci],
+                                                force_max, act_max)
                 groups = column.trace_groups(limb)
                 for ri, (label, names, scale) in enumerate(groups):
                     ax = fig.add_subplot(grid[1 + ri, col])
                     shown = ((column.rec.time >= self.times[0] - self.window)
                              & (column.rec.time <= self.times[-1]))
-                    values = []
-                    for name in names:
-                        muscle = name[2:]
-                        colour = column.layout.colour(muscle) if name[:2] in ("M_", "F_") else "0.2"
-                        y = scale * np.asarray(column.signals[name])
-                        ax.plot(column.rec.time, y, lw=1.0, color=colour,
-                                label=subscript(name), ls="--" if muscle[1:].startswith("E") else "-")
-                        values.append(y[shown])
-                    _fit_ylim(ax, np.concatenate(values))
-                    ax.set_ylabel(label, fontsize=7)
-                    ax.tick_params(labelsize=6)
-                    ax.legend(fontsize=5, ncol=4, loc="upper left", frameon=False, handlelength=1.5)
-                    if ri == len(groups) - 1:
-                        ax.set_xlabel("time (s)", fontsize=7)
+                    column.plot_traces(ax, label, names, scale, shown, last=ri == len(groups) - 1)
                     axes.append(ax)
                     now.append(ax.axvline(0.0, color="0.5", lw=0.8))
                 col += 1
@@ -278,32 +203,6 @@ class RecordingAnimation:
             self._now.append(now)
         if self._matrix is not None:
             self._build_matrix(fig.add_subplot(grid[:, -1]))
-
-    @staticmethod
-    def _max(column, prefix):
-        values = [np.max(np.abs(v)) for k, v in column.signals.items() if k.startswith(prefix)]
-        return max(values + [1e-12])
-
-    def _limb_artists(self, ax, ci, column, limb, force_max, act_max):
-        index = self._index[ci]
-        poses = [column.layout.pose(limb, column.angles(limb, k)) for k in np.unique(index)]
-        pts = np.vstack([p.points() for p in poses])
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        pad = 0.08 * max(hi - lo)
-        ax.set_xlim(lo[0] - pad, hi[0] + pad)
-        ax.set_ylim(lo[1] - pad, hi[1] + pad)
-        ax.set_aspect("equal")
-        ax.set_xticks([])
-        ax.set_yticks([])
-        title = ax.set_title("", fontsize=8)
-        pose = poses[0]
-        art = {"title": title, "column": column, "limb": limb, "force_max": force_max, "act_max": act_max}
-        art["ground"] = ax.plot(*pose.ground.T, color="0.3", lw=5, solid_capstyle="butt")[0]
-        art["chain"] = ax.plot(*pose.chain.T, color="0.45", lw=7, alpha=0.6, solid_capstyle="round")[0]
-        art["muscles"] = {m: ax.plot(*pose.muscles[m].T, color=column.layout.colour(m), lw=1.5, zorder=3,
-                                     marker="o", ms=2.5)[0] for m in column.muscles(limb)}
-        art["hinges"] = ax.plot(*pose.hinges.T, "o", ms=7, mfc="w", mec="k", zorder=4)[0]
-        return art
 
     def _build_matrix(self, ax):
         m = self._matrix
@@ -345,7 +244,7 @@ class RecordingAnimation:
         for ci, column in enumerate(self.columns):
             k = int(self._index[ci][frame])
             for limb, art in self.limb_artists[ci].items():
-                changed += self._draw_limb(art, column, limb, k, t)
+                changed += column.draw_limb(art, limb, k, t)
             # the traces scroll with the present at the right edge, once there is a window of past
             lo = max(t - self.window, float(column.rec.time[0]))
             for ax, now in zip(self._trace_axes[ci], self._now[ci]):
@@ -356,31 +255,9 @@ class RecordingAnimation:
             changed += self._draw_matrix(t)
         return changed
 
-    def _draw_limb(self, art, column, limb, k, t):
-        pose = column.layout.pose(limb, column.angles(limb, k))
-        art["ground"].set_data(*pose.ground.T)
-        art["chain"].set_data(*pose.chain.T)
-        art["hinges"].set_data(*pose.hinges.T)
-        for m, line in art["muscles"].items():
-            line.set_data(*pose.muscles[m].T)
-            force = column.signals.get(f"F_{m}")
-            act = column.signals.get(f"M_{m}")
-            line.set_linewidth(1.5 + 5.0 * max(float(force[k]), 0.0) / art["force_max"]
-                               if force is not None else 1.0)
-            line.set_linestyle("-" if force is not None else ":")
-            base = np.array(_rgb(column.layout.colour(m)))
-            if act is not None:
-                level = min(max(float(act[k]), 0.0) / art["act_max"], 1.0)
-                line.set_color(tuple(_RELAXED + (base - _RELAXED) * (0.25 + 0.75 * level)))
-            else:
-                line.set_color(tuple(base))
-        name = column.layout.label(limb)
-        art["title"].set_text(f"{column.title + ': ' if column.title else ''}{name}, t = {t:.2f} s")
-        return [art["ground"], art["chain"], art["hinges"], art["title"], *art["muscles"].values()]
-
     def _draw_matrix(self, t):
         m = self._matrix
-        n = int(_sample_index(m.rec.time, t)) + 1
+        n = int(sample_index(m.rec.time, t)) + 1
         q = m.at(n)
         self._image.set_data(q)
         for i, row in enumerate(self._cells):
@@ -407,7 +284,7 @@ class RecordingAnimation:
         """
         if self._matrix is None:
             return None
-        n = int(_sample_index(self._matrix.rec.time, self.times[int(frame)])) + 1
+        n = int(sample_index(self._matrix.rec.time, self.times[int(frame)])) + 1
         return self._matrix.at(n).copy()
 
     def pose(self, frame, column=0, limb=None):
@@ -503,17 +380,3 @@ class RecordingAnimation:
 
         return save_animation(self, path)
 
-
-def _fit_ylim(ax, values):
-    """Y limits for the values within the animated span (not the whole recording)."""
-    if values.size == 0:
-        return
-    lo, hi = float(values.min()), float(values.max())
-    pad = 0.1 * (hi - lo) if hi > lo else max(1.0, abs(hi))
-    ax.set_ylim(lo - pad, hi + pad)
-
-
-def _rgb(colour):
-    from matplotlib.colors import to_rgb
-
-    return to_rgb(colour)
