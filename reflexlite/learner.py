@@ -34,15 +34,13 @@ sensor, as in the thesis's figure 8.
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
-from . import _fit_checks
 from . import _validate as check
+from ._learning_phase import learning_phase
 from ._params import Params
 from .recording import Recording
-from .rules import DifferentialRule, HebbianRule, LearningPhase, Rule, ThesisRule
+from .rules import DifferentialRule, HebbianRule, Rule, ThesisRule
 from .rules.thesis import (
     adjacency,
     binarize_motors,
@@ -249,78 +247,9 @@ class ConnectivityLearner(Params):
             raise ValueError(f"recording must be a reflexlite Recording, got {type(recording).__name__}")
         rest_until = check.finite("rest_until", rest_until)
 
-        time = recording.time
-        start, end = float(time[0]), float(time[-1])
-        # time is strictly increasing, so the rest phase is a prefix.
-        n_rest = int(np.searchsorted(time, rest_until, side="left"))
-        if n_rest < MIN_REST_SAMPLES:
-            raise ValueError(
-                f"the rest phase has only {n_rest} samples with time < rest_until = {rest_until!r} s "
-                f"(the recording starts at {start!r} s; rest_until is on the recording's own time "
-                f"axis); at least {MIN_REST_SAMPLES} are needed for the noise bounds"
-            )
-        n_learn = time.size - n_rest
-        if n_learn == 0:
-            raise ValueError(
-                f"no learning-phase samples: every sample has time < rest_until = {rest_until!r} s "
-                f"(the recording ends at {end!r} s)"
-            )
-        if rule.uses_lag and max_lag >= n_learn:
-            raise ValueError(
-                f"max_lag ({max_lag}) must be smaller than the number of learning-phase samples "
-                f"({n_learn}, time >= rest_until = {rest_until!r} s)"
-            )
-
-        _fit_checks.check_not_index_or_clock(recording)
-        problem = _fit_checks.time_unit_problem(time)
-        if problem:
-            warnings.warn(f"{problem}; rest_until and the rates are read as seconds", RuntimeWarning,
-                          stacklevel=2)
-        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below, by channel
-            derivative = sensor_derivative(recording.sensor, time)
-        _fit_checks.check_finite_derivative(derivative, recording)
-        _fit_checks.check_motor_drive(recording, n_rest)
-        n_min, n_max = noise_bounds(derivative[1:n_rest])
-        with np.errstate(over="ignore", invalid="ignore"):
-            widen = (margin - 1.0) * (n_max - n_min) / 2.0  # 0 for margin 1: the exact thesis bounds
-            n_min, n_max = n_min - widen, n_max + widen
-        _fit_checks.check_widened(n_min, n_max, self.margin, recording)
-
-        d_learn = derivative[n_rest:]
-        _fit_checks.check_noise_bands(n_min, n_max, d_learn, recording, rest_until)
-        motor = recording.motor[n_rest:]
-        active = binarize_motors(motor).any(axis=0)
-        if not active.any():
-            raise ValueError(
-                f"no motor is active in the learning phase (time >= rest_until = {rest_until!r} s): "
-                f"every motor command is 0 there"
-            )
-        inactive = tuple(name for name, a in zip(recording.motor_names, active) if not a)
-        if inactive:
-            warnings.warn(
-                f"motor(s) never active in the learning phase (time >= rest_until = {rest_until!r} s): "
-                f"{', '.join(inactive)}; their rows of C, A and Q are 0",
-                RuntimeWarning,
-                stacklevel=2,
-            )
-
-        scale = np.abs(d_learn).max(axis=0)
-        scale = np.where(scale > 0, scale, 1.0)  # flat sensor: Q column is 0 anyway
-        phase = LearningPhase(
-            time=time[n_rest:],
-            motor=motor,
-            motor_before=recording.motor[n_rest - 1],
-            sensor=recording.sensor[n_rest:],
-            derivative=d_learn,
-            sensor_step=np.diff(recording.sensor, axis=0)[n_rest - 1 :],
-            dt=np.diff(time)[n_rest - 1 :],  # dt[k] = time[k] - time[k - 1], learning rows
-            noise_min=n_min,
-            noise_max=n_max,
-            rest_sensor_min=recording.sensor[:n_rest].min(axis=0),
-            rest_sensor_max=recording.sensor[:n_rest].max(axis=0),
-            rest_motor_scale=np.abs(recording.motor[:n_rest]).max(axis=0),
-            scale=scale,
-        )
+        phase, inactive = learning_phase(recording, rest_until, min_rest=MIN_REST_SAMPLES,
+                                         uses_lag=rule.uses_lag, max_lag=max_lag, margin=margin,
+                                         margin_given=self.margin)
         result = rule.learn(phase, threshold, max_lag)
 
         for name in getattr(self, "_extra_names", ()):  # a previous fit's rule-specific results
@@ -330,8 +259,8 @@ class ConnectivityLearner(Params):
             setattr(self, name, value)
         self._extra_names = tuple(result.extra)
         self.rule_ = rule
-        self.noise_min_, self.noise_max_ = n_min, n_max
-        self.derivative_scale_ = scale
+        self.noise_min_, self.noise_max_ = phase.noise_min, phase.noise_max
+        self.derivative_scale_ = phase.scale
         self.motor_names_ = tuple(recording.motor_names)
         self.sensor_names_ = tuple(recording.sensor_names)
         self.rest_until_ = rest_until
