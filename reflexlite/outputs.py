@@ -240,13 +240,15 @@ class OutputSet:
                 raise ValueError(f"{self._label()}: {str(base)!r} is not a directory")
         self._remove_stale_staging(base)
         self.real = real
-        staging = base / f"{_STAGING}-{real.name}.{os.getpid()}-{os.urandom(16).hex()}"
+        # named before it exists: a Ctrl-C just after mkdir (before __enter__ returns, when
+        # __exit__ will not run) still finds it for abort()
+        self.staging = base / f"{_STAGING}-{real.name}.{os.getpid()}-{os.urandom(16).hex()}"
         try:
-            staging.mkdir()
+            self.staging.mkdir()
         except OSError as exc:
+            self.staging = None
             raise OutputError(f"cannot write {self._label()}: {exc.strerror or exc} "
                               f"({str(base)!r})") from None
-        self.staging = staging
         return self
 
     @staticmethod

@@ -215,6 +215,25 @@ def test_ctrl_c_during_experiment_one_line_exit_130_nothing_written(tmp_path):
     assert os.listdir(tmp_path) == []
 
 
+def test_ctrl_c_right_after_staging_leaves_nothing(tmp_path, monkeypatch, capsys):
+    # the interrupt lands just after the staging directory is made, before the with block
+    # is entered (so __exit__ does not run): the one window the test above hits only
+    # under load
+    import pathlib
+
+    made = pathlib.Path.mkdir
+
+    def mkdir_then_interrupt(self, *args, **kwargs):
+        made(self, *args, **kwargs)
+        if self.name.startswith(".reflexlite-staging"):
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(pathlib.Path, "mkdir", mkdir_then_interrupt)
+    assert main(["experiment", "1", "--out", str(tmp_path / "e"), "--no-figures"]) == 130
+    assert capsys.readouterr().err.strip().endswith("left as it was")
+    assert os.listdir(tmp_path) == []
+
+
 def test_sigkill_mid_write_leaves_the_old_set_then_a_rerun_cleans_up(tmp_path):
     out = tmp_path / "e"
     assert main(["experiment", "1", "--out", str(out), "--no-figures"]) == 0
