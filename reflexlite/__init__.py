@@ -14,6 +14,7 @@ Modules, by role:
 - :mod:`reflexlite.body` -- the planar two-leg hip and its muscle geometry;
 - :mod:`reflexlite.channels` -- its muscle, motor and sensor names and which stretches which;
 - :mod:`reflexlite.muscles` -- the Hill muscle, the ECCEROBOT actuator, a physiological muscle;
+- :mod:`reflexlite.bodies` -- any planar body: chains, muscle paths, limbs, the hip and the leg;
 - :mod:`reflexlite.model` -- body plus muscles as one ODE model;
 - :mod:`reflexlite.schedule` -- piecewise-constant activations;
 - :mod:`reflexlite.integrators` -- SciPy's ODE solvers, a table by name;
@@ -23,9 +24,11 @@ Modules, by role:
 - :mod:`reflexlite.learner` -- the connectivity learner (eqs 6-9);
 - :mod:`reflexlite.expected` -- the thesis's expected signs and the check;
 - :mod:`reflexlite.reflex` -- the reflex controller (eq. 10);
+- :mod:`reflexlite.experiment_config` -- an experiment's settings;
 - :mod:`reflexlite.experiments` -- Experiments 1-3 end to end;
-- :mod:`reflexlite.sweep`, ``reflexlite.figures``, ``reflexlite.cli`` --
-  parameter sweeps, the thesis's figures and the command line (imported on use).
+- :mod:`reflexlite.sweep`, :mod:`reflexlite.studies`, ``reflexlite.figures``, ``reflexlite.cli`` --
+  parameter sweeps, the book's many-seed studies, the thesis's figures and the
+  command line (imported on use).
 """
 
 from importlib.metadata import PackageNotFoundError, version
