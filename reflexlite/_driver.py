@@ -40,24 +40,29 @@ class Driver:
         tol = _EPS * max(1.0, t)
         return int(np.searchsorted(self.t, t + tol if strict else t - tol, side="left"))
 
-    def _segment(self, make, a, b, y):
-        # integrate one segment from a to b; the states at the samples in (a, b] (and at b)
+    def _atol(self, index):
+        # the absolute tolerance of the states at `index` (None: the whole state)
+        return self.atol if np.ndim(self.atol) == 0 or index is None else self.atol[index]
+
+    def _segment(self, make, a, b, y, index=None):
+        # integrate one segment from a to b (of the states at `index`, default all); the
+        # states at the samples in (a, b] (and at b)
         start, stop = self.after(a, strict=True), self.after(b, strict=True)
         t_eval = self.t[start:stop]
         if stop == start or self.t[stop - 1] < b:
             t_eval = np.append(t_eval, b)
-        ys, n = self.integrate(make, a, b, y, np.clip(t_eval, a, b), self.rtol, self.atol)
+        ys, n = self.integrate(make, a, b, y, np.clip(t_eval, a, b), self.rtol, self._atol(index))
         self.nfev += n
         return start, stop, ys
 
-    def _segments(self, rhs, bounds, y, states):
+    def _segments(self, rhs, bounds, y, states, index=None):
         # open loop over the segments of `bounds`, writing the state at every sample
         # into `states`; yields the time reached after each segment
         states[:, 0] = y
         for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
             # the midpoint of the schedule's interval: a break snapped onto a sample
             # just below it must not pick up the previous interval's level
-            start, stop, ys = self._segment(rhs(self.schedule.level_at(0.5 * (a + b))), a, b, y)
+            start, stop, ys = self._segment(rhs(self.schedule.level_at(0.5 * (a + b))), a, b, y, index)
             states[:, start:stop] = ys[:, : stop - start]
             y = ys[:, -1].copy()
             yield b
@@ -95,7 +100,7 @@ class Driver:
                 bounds = _snap(np.append(schedule.breaks[:-1][keep], self.duration), self.t, self.duration)
                 own = np.empty((len(index), len(self.t)))
                 rhs = lambda a, k=k: model.limb_rhs(k, a, reuse=self.reuse)  # noqa: E731 - one per limb
-                runs[k] = _into(states, index, own, self._segments(rhs, bounds, y[index], own))
+                runs[k] = _into(states, index, own, self._segments(rhs, bounds, y[index], own, index))
             self._run_limbs(runs)
         motor = np.empty((len(self.t), self.n_legs))
         read_with = np.empty((len(schedule.levels[0]), len(self.t)))  # activations in effect as it is read
@@ -150,7 +155,8 @@ class Driver:
         horizon = end
         if stop > start and self.t[stop - 1] >= end and ahead >= start:  # (`end` off the grid: no further)
             horizon = max(end, min(limit, float(self.t[ahead])))
-        first, last, states = self._segment(self.model.limb_rhs(k, levels, reuse=self.reuse), a, horizon, y)
+        rhs = self.model.limb_rhs(k, levels, reuse=self.reuse)
+        first, last, states = self._segment(rhs, a, horizon, y, self.model.limb_states[k])
         run = self._runs[k] = _LimbRun(own, reach, first, last, horizon, states)
         return start, stop, run.read(self.t, start, stop, end)
 

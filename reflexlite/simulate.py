@@ -80,12 +80,19 @@ LIMBS = ("joint", "separate")
 #: within 2e-6 N, lengths within 2e-8 m; LSODA at 1e-6: 1.2e-5 N, 2.5e-7 m).
 #: The ECCEROBOT drive train (time constants near
 #: 1 ms, stiff) is what LSODA's BDF mode is for; at rtol 1e-6 its forces are
-#: within 1e-4 N and lengths within 1e-9 m. The learned signs are the
-#: reference's (``tests/test_fast_paths.py``). Every other method of
-#: :data:`reflexlite.integrators.METHODS` stays selectable.
+#: within 1e-4 N and lengths within 1e-9 m. Its absolute tolerance is per
+#: state (``atol`` a mapping from state-name prefix to tolerance): 1e-9 but for
+#: the spool speeds ``w_*``, 1e-6 rad/s. A spool speed is a fast state (the
+#: motor's friction relaxes it within about 1 ms): its error does not
+#: accumulate into the slow ones, and holding it to 1e-9 rad/s near standstill
+#: only shortens the steps. Experiment 3's learning stage: 27 % fewer
+#: evaluations (51,763 -> 37,623), forces within 6.1e-5 N of an rtol 1e-10
+#: solution (9.2e-5 N at 1e-9 everywhere), lengths within 1e-9 m both ways.
+#: The learned signs are the reference's (``tests/test_fast_paths.py``).
+#: Every other method of :data:`reflexlite.integrators.METHODS` stays selectable.
 DEFAULTS = {
     "hill": {"method": "odeint", "rtol": 1e-7, "atol": 1e-8, "limbs": "separate"},
-    "eccerobot": {"method": "odeint", "rtol": 1e-6, "atol": 1e-9, "limbs": "separate"},
+    "eccerobot": {"method": "odeint", "rtol": 1e-6, "atol": {"": 1e-9, "w_": 1e-6}, "limbs": "separate"},
     # physiological: not stiff (its fastest time constant, tau_act = 10 ms, is 16 times
     # faster than the legs' swing); LSODA at 1e-6 costs what Hill's default does on
     # Experiment 1 (70 000 evaluations) and is within 4e-6 N and 4e-7 m of rtol 1e-10.
@@ -208,9 +215,14 @@ def simulate(
     method : str, optional
         A key of :data:`reflexlite.integrators.METHODS`: ``"odeint"`` or a
         :func:`scipy.integrate.solve_ivp` method; default from :data:`DEFAULTS`.
-    rtol, atol : float, optional
-        Solver tolerances; defaults from :data:`DEFAULTS` for the model's
-        default method, :data:`OTHER_TOLERANCES` for any other.
+    rtol : float, optional
+        Relative tolerance of the solver; default from :data:`DEFAULTS` for
+        the model's default method, :data:`OTHER_TOLERANCES` for any other.
+    atol : float or dict or array_like, optional
+        Absolute tolerance: one for every state, a mapping from state-name
+        prefix (``model.state_names``; the longest matching prefix counts,
+        ``""`` matches every state) to tolerance, or one per state; defaults
+        as for ``rtol``.
     controller : callable, optional
         ``controller(t, sensors) -> array_like``: closed-loop commands of the
         leg motors (one per ``model.names.leg``), called at every sample
@@ -258,7 +270,7 @@ def simulate(
     if method != defaults["method"]:
         defaults = OTHER_TOLERANCES
     rtol = defaults["rtol"] if rtol is None else check.positive("rtol", rtol)
-    atol = defaults["atol"] if atol is None else check.positive("atol", atol)
+    atol = _absolute_tolerance(model, defaults["atol"] if atol is None else atol)
     limbs = defaults["limbs"] if limbs is None else check.choice("limbs", limbs, LIMBS)
     if controller is not None and not callable(controller):
         raise ValueError(f"controller must be callable, got {type(controller).__name__}")
@@ -292,9 +304,38 @@ def simulate(
     metadata = {
         "generator": "reflexlite.simulate",
         "model": model.describe(),
-        "solver": {"method": method, "rtol": rtol, "atol": atol, "limbs": limbs, "nfev": int(driver.nfev)},
+        "solver": {"method": method, "rtol": rtol, "atol": atol if np.ndim(atol) == 0 else atol.tolist(),
+                   "limbs": limbs, "nfev": int(driver.nfev)},
         "sample_rate": rate,
         "closed_loop": controller is not None,
     }
     return Recording(t_samples, motor, sensor, names.motor_names, sensor_names, metadata,
                      units=channel_units(names.motor_names + sensor_names))
+
+
+def _absolute_tolerance(model, atol):
+    """``atol`` as one float (the same for every state) or one per state of ``model``."""
+    if isinstance(atol, dict):
+        for prefix, value in atol.items():
+            if not isinstance(prefix, str):
+                raise ValueError(f"atol's keys must be state-name prefixes (str), got {prefix!r}")
+            check.positive(f"atol[{prefix!r}]", value)
+        per_state = []
+        for name in model.state_names:
+            matching = [p for p in atol if name.startswith(p)]
+            if not matching:
+                raise ValueError(f"atol gives no tolerance for the state {name!r} (add the prefix \"\" for "
+                                 f"every other state); prefixes: {sorted(atol)}")
+            per_state.append(float(atol[max(matching, key=len)]))
+        values = np.array(per_state)
+    elif np.ndim(atol) == 0:
+        return check.positive("atol", atol)
+    else:
+        values = check.finite_array("atol", atol, ndim=1).copy()
+        if values.shape != (model.n_states,):
+            raise ValueError(f"atol must hold one tolerance per state ({model.n_states}), got shape "
+                             f"{values.shape}")
+        if not np.all(values > 0):
+            raise ValueError(f"atol must be positive, got {values[values <= 0][0]} for the state "
+                             f"{model.state_names[int(np.argmax(values <= 0))]!r}")
+    return float(values[0]) if np.all(values == values[0]) else values
