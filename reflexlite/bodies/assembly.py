@@ -56,6 +56,12 @@ def assemble(chain, paths, kernels, gravity, index):
 def _step_hip(muscles, gs, b, inv_h, iq, iw):
     # one joint, no spring or limits, every path from the pelvis to the segment (the thesis's
     # hip): HipModel's arithmetic in its order, with the angle laws of reflexlite.body
+    if len(muscles) == 4:  # the thesis's leg (two muscles, two externals): the same, unrolled
+        return _step_hip4(muscles, gs, b, inv_h, iq, iw)
+    return _step_hip_loop(muscles, gs, b, inv_h, iq, iw)
+
+
+def _step_hip_loop(muscles, gs, b, inv_h, iq, iw):
     cos, sin = math.cos, math.sin
 
     def step(y, dy):
@@ -66,6 +72,32 @@ def _step_hip(muscles, gs, b, inv_h, iq, iw):
         for path, kernel in muscles:
             length, dlength = path(c, s)
             torque -= kernel(length, dlength * w, y, dy) * dlength
+        dy[iq] = w
+        dy[iw] = torque * inv_h
+
+    return step
+
+
+def _step_hip4(muscles, gs, b, inv_h, iq, iw):
+    # _step_hip_loop written out for four muscles: the same operations in the same order
+    # (the same bits, tests/test_bodies_assembly.py), 10 % less time per call without the
+    # loop's iteration and unpacking
+    cos, sin = math.cos, math.sin
+    (p1, k1), (p2, k2), (p3, k3), (p4, k4) = muscles
+
+    def step(y, dy):
+        q = y[iq]
+        w = y[iw]
+        c, s = cos(q), sin(q)
+        torque = -gs * s - b * w
+        length, dlength = p1(c, s)
+        torque -= k1(length, dlength * w, y, dy) * dlength
+        length, dlength = p2(c, s)
+        torque -= k2(length, dlength * w, y, dy) * dlength
+        length, dlength = p3(c, s)
+        torque -= k3(length, dlength * w, y, dy) * dlength
+        length, dlength = p4(c, s)
+        torque -= k4(length, dlength * w, y, dy) * dlength
         dy[iq] = w
         dy[iw] = torque * inv_h
 
