@@ -120,8 +120,9 @@ def test_methods_table_and_recorded_method():
 # (solve_ivp: DOP853 for Hill, LSODA for ECCEROBOT, rtol 1e-6), on a learning stage of 8
 # twitches. Stated tolerances of the default path: forces within 1e-5 N, lengths within
 # 1e-7 m of the reference; identical motor columns; the same learned signs. Measured on
-# this run: Hill 1.4e-6 N and 1.1e-8 m (the old default: 7.2e-6 N, 1.8e-8 m); ECCEROBOT
-# 4.2e-6 N and 7.8e-11 m (the old default: 2.0e-6 N, 7.3e-11 m).
+# this run: Hill 2.1e-6 N and 1.3e-8 m (the old default: 7.2e-6 N, 1.8e-8 m); ECCEROBOT,
+# with its spool speeds' atol of 1e-6 rad/s, 7.0e-6 N and 5.5e-11 m (the old default:
+# 2.0e-6 N, 7.3e-11 m).
 TIGHT = {"hill": {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12},
          "eccerobot": {"method": "Radau", "rtol": 1e-10, "atol": 1e-12}}
 OLD_DEFAULT = {"hill": {"method": "DOP853", "rtol": 1e-6, "atol": 1e-9},
