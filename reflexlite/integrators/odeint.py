@@ -59,5 +59,5 @@ def integrate(f, a, b, y, t_eval, rtol, atol):
 
 #: ODEPACK's wrapper copies ``f``'s result into its own array before it calls
 #: ``f`` again, so ``f`` may return one buffer it overwrites
-#: (:meth:`reflexlite.bodies.Limb.rhs`'s ``reuse``).
+#: (:meth:`reflexlite.bodies.limb.Limb.rhs`'s ``reuse``).
 integrate.copies_result = True

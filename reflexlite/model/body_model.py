@@ -261,7 +261,7 @@ class BodyModel:
         reuse : bool
             Allow ``f`` to return one buffer it overwrites at every call, for
             an integrator that copies the result at once
-            (:meth:`reflexlite.bodies.Limb.rhs`).
+            (:meth:`reflexlite.bodies.limb.Limb.rhs`).
 
         Returns
         -------
