@@ -98,8 +98,10 @@ DEFAULTS = {
     # Experiment 1 (70 000 evaluations) and is within 4e-6 N and 4e-7 m of rtol 1e-10.
     "physiological": {"method": "odeint", "rtol": 1e-6, "atol": 1e-9, "limbs": "separate"},
 }
-#: (A muscle model without an entry gets the ECCEROBOT one: LSODA switches to
-#: BDF wherever a law turns out stiff.)
+#: (A muscle model without an entry gets the ECCEROBOT one with one atol of 1e-9
+#: for every state, :data:`UNKNOWN_MUSCLE`: LSODA switches to BDF wherever a law
+#: turns out stiff, and its states' names say nothing of their scales.)
+UNKNOWN_MUSCLE = {**DEFAULTS["eccerobot"], "atol": 1e-9}
 #: Tolerances of any other method chosen without ``rtol``/``atol``: those of the
 #: defaults before issue 12 (DOP853 for Hill, LSODA through solve_ivp for
 #: ECCEROBOT), so that ``method="DOP853"`` is exactly that old path.
@@ -265,7 +267,7 @@ def simulate(
         raise ValueError(f"schedule has the muscles {', '.join(schedule.actuators)}; the model's are "
                          f"{', '.join(names.actuators)} (build it with actuators=model.names.actuators)")
     rate = check.positive("sample_rate", sample_rate)
-    defaults = DEFAULTS.get(model.muscle_name, DEFAULTS["eccerobot"])
+    defaults = DEFAULTS.get(model.muscle_name, UNKNOWN_MUSCLE)
     method = defaults["method"] if method is None else check.choice("method", method, set(METHODS))
     if method != defaults["method"]:
         defaults = OTHER_TOLERANCES

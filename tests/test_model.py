@@ -68,3 +68,6 @@ def test_a_muscle_with_its_own_state_plugs_in(monkeypatch):
     # the force sensor reads the state, and the leg responds to it
     assert rec.channel("F_RQ")[during].max() > 5.0
     assert rec.channel("q_R").max() > rec.channel("q_R")[0] + 0.01
+    # a law the defaults do not know: LSODA at the ECCEROBOT rtol, one atol for every state
+    assert rec.metadata["solver"] == {"method": "odeint", "rtol": 1e-6, "atol": 1e-9, "limbs": "separate",
+                                      "nfev": rec.metadata["solver"]["nfev"]}
