@@ -68,6 +68,11 @@ def test_a_muscle_with_its_own_state_plugs_in(monkeypatch):
     # the force sensor reads the state, and the leg responds to it
     assert rec.channel("F_RQ")[during].max() > 5.0
     assert rec.channel("q_R").max() > rec.channel("q_R")[0] + 0.01
-    # a law the defaults do not know: LSODA at the ECCEROBOT rtol, one atol for every state
+    # a law the defaults do not know: LSODA at the ECCEROBOT rtol, one atol for every state,
+    # even for a state named like ECCEROBOT's spool speed (which has its own)
     assert rec.metadata["solver"] == {"method": "odeint", "rtol": 1e-6, "atol": 1e-9, "limbs": "separate",
                                       "nfev": rec.metadata["solver"]["nfev"]}
+    monkeypatch.setattr(FirstOrderMuscle, "state_names", ("w",))
+    named_w = HipModel(muscle=FirstOrderParams())
+    assert named_w.state_names[-1] == "w_LB"
+    assert simulate(named_w, Schedule.constant(0.2)).metadata["solver"]["atol"] == 1e-9
