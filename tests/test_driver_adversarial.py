@@ -96,10 +96,10 @@ def largest(a, b, n_legs, first=0):
     return np.abs(a[:, :n_legs] - b[:, :n_legs]).max(), np.abs(a[:, n_legs:2 * n_legs] - b[:, n_legs:2 * n_legs]).max()
 
 
-def check_paths(model, schedule, controller, force_tol, length_tol, reference=True):
+def check_paths(model, schedule, controller, force_tol, length_tol, reference=True, **tolerances):
     n = len(model.names.leg)
-    separate = run(model, schedule, controller)
-    joint = run(model, schedule, controller, limbs="joint")
+    separate = run(model, schedule, controller, **tolerances)
+    joint = run(model, schedule, controller, limbs="joint", **tolerances)
     np.testing.assert_array_equal(separate.motor, joint.motor)
     force, length = largest(separate, joint, n)
     assert force < force_tol and length < length_tol, (force, length)
@@ -115,7 +115,7 @@ def check_paths(model, schedule, controller, force_tol, length_tol, reference=Tr
     mid = 0.5 * (breaks[:-1] + breaks[1:])
     levels = np.array([schedule.level_at(t) for t in mid])
     levels[:, :n] = separate.motor[np.searchsorted(separate.time, mid, side="right") - 1]
-    opened = simulate(model, Schedule(breaks, levels, actuators=schedule.actuators))
+    opened = simulate(model, Schedule(breaks, levels, actuators=schedule.actuators), **tolerances)
     np.testing.assert_array_equal(opened.motor, separate.motor)
     # (sample 0: the open loop reads it with the first command, the closed loop before any)
     force, length = largest(separate, opened, n, first=1)
@@ -135,9 +135,12 @@ def test_hill_hip_closed_loop_paths_agree(seed, kind, total):
           phases=FAST)
 @given(seed=st.integers(0, 2**31 - 1), kind=st.sampled_from(KINDS), total=st.floats(0.2, 1.0))
 def test_leg_body_closed_loop_paths_agree(seed, kind, total):
+    # at rtol 1e-9: at the default 1e-7 a controller that changes at every sample (both paths
+    # restart there) leaves 5e-4 N and 5e-7 m against the reference, converging as rtol
+    # tightens (5e-5 N at 1e-8, 7e-6 N at 1e-9), the same for "joint" (3e-4 N at 1e-7)
     model = BodyModel(leg_body())
     schedule = random_schedule(np.random.default_rng(seed), model, total)
-    check_paths(model, schedule, index_controller(kind, 12, seed), 2e-4, 2e-7)
+    check_paths(model, schedule, index_controller(kind, 12, seed), 5e-5, 5e-8, rtol=1e-9, atol=1e-10)
 
 
 @pytest.mark.parametrize("kind", ["every", "hold"])
