@@ -233,10 +233,10 @@ class Driver:
             motor[k : self.after(end, strict=False)] = levels[:n_legs]
             y = ys[:, -1].copy()
             a = end
-            if report is not None:
-                report(a, self.duration)
             if end >= b:
                 i += 1
+            if report is not None:  # the end may have been snapped onto a sample: report the duration
+                report(a if i < len(bounds) else self.duration, self.duration)
         # a sample exactly at the end holds the last command
         motor[self.after(self.duration, strict=False) :] = levels[:n_legs]
         return motor, sensor
