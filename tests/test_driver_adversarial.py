@@ -238,3 +238,27 @@ def test_per_state_atol_survives_npz_and_is_documented_absent_from_csv(tmp_path)
 def test_bad_atol_names_the_value(bad, match):
     with pytest.raises(ValueError, match=match):
         simulate(HipModel(muscle=EccerobotParams()), Schedule.constant(0.1), atol=bad)
+
+
+@pytest.mark.parametrize("closed", [False, True])
+@pytest.mark.parametrize("limbs", ["joint", "separate"])
+def test_each_limb_gets_its_own_states_absolute_tolerances(limbs, closed, monkeypatch):
+    # one distinct tolerance per state: the integrator must see exactly the entries of the
+    # states it integrates (the whole vector jointly, each limb's own entries separately)
+    model = HipModel(muscle=EccerobotParams())
+    atol = 1e-9 * (1.0 + np.arange(model.n_states))
+    seen = []
+    integrate = METHODS["odeint"]
+
+    def spy(f, a, b, y, t_eval, rtol, tol):
+        seen.append(tuple(np.atleast_1d(tol)))
+        assert np.shape(tol) == np.shape(y)
+        return integrate(f, a, b, y, t_eval, rtol, tol)
+
+    spy.copies_result = True
+    monkeypatch.setitem(METHODS, "odeint", spy)
+    controller = (lambda t, s: [0.0, 0.0, 1.0 * (t > 0.1), 0.0]) if closed else None
+    simulate(model, Schedule.from_segments([(0.2, {}), (0.1, {"RQ": 1.0})]), atol=atol, limbs=limbs,
+             controller=controller)
+    want = {tuple(atol)} if limbs == "joint" else {tuple(atol[list(i)]) for i in model.limb_states}
+    assert set(seen) == want
