@@ -262,3 +262,11 @@ def test_each_limb_gets_its_own_states_absolute_tolerances(limbs, closed, monkey
              controller=controller)
     want = {tuple(atol)} if limbs == "joint" else {tuple(atol[list(i)]) for i in model.limb_states}
     assert set(seen) == want
+
+
+def test_reused_buffer_takes_a_list_as_the_fresh_one_does():
+    # Limb.rhs: ``y`` is an ndarray or a list, with or without reuse
+    model = HipModel()
+    f, g = model.limb_rhs(0, np.zeros(8), reuse=True), model.limb_rhs(0, np.zeros(8))
+    np.testing.assert_array_equal(f(0.0, [0.1, 0.0]), g(0.0, [0.1, 0.0]))
+    np.testing.assert_array_equal(f(0.0, (0.2, 0.1)), g(0.0, np.array([0.2, 0.1])))
