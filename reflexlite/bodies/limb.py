@@ -330,7 +330,11 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
             out = np.zeros(n_states)
 
             def f(t, y):
-                step(y.tolist(), out)
+                try:
+                    y = y.tolist()
+                except AttributeError:  # a list or a tuple (a try costs nothing when it passes)
+                    y = list(y)
+                step(y, out)
                 return out
 
             return f
