@@ -87,7 +87,8 @@ LIMBS = ("joint", "separate")
 #: accumulate into the slow ones, and holding it to 1e-9 rad/s near standstill
 #: only shortens the steps. Experiment 3's learning stage: 27 % fewer
 #: evaluations (51,763 -> 37,623), forces within 6.1e-5 N of an rtol 1e-10
-#: solution (9.2e-5 N at 1e-9 everywhere), lengths within 1e-9 m both ways.
+#: solution (9.2e-5 N at 1e-9 everywhere), lengths within 1e-9 m both ways;
+#: a closed-loop reflex test within 1.4e-4 N of a Radau rtol 1e-9 run (3.0e-4 N).
 #: The learned signs are the reference's (``tests/test_fast_paths.py``).
 #: Every other method of :data:`reflexlite.integrators.METHODS` stays selectable.
 DEFAULTS = {
@@ -223,8 +224,10 @@ def simulate(
     atol : float or dict or array_like, optional
         Absolute tolerance: one for every state, a mapping from state-name
         prefix (``model.state_names``; the longest matching prefix counts,
-        ``""`` matches every state) to tolerance, or one per state; defaults
-        as for ``rtol``.
+        ``""`` matches every state, a prefix matching none is an error) to
+        tolerance, or one per state; defaults as for ``rtol``. The metadata
+        records it as one float or as a mapping from state name to
+        tolerance (which ``atol`` takes back).
     controller : callable, optional
         ``controller(t, sensors) -> array_like``: closed-loop commands of the
         leg motors (one per ``model.names.leg``), called at every sample
@@ -306,7 +309,8 @@ def simulate(
     metadata = {
         "generator": "reflexlite.simulate",
         "model": model.describe(),
-        "solver": {"method": method, "rtol": rtol, "atol": atol if np.ndim(atol) == 0 else atol.tolist(),
+        "solver": {"method": method, "rtol": rtol,
+                   "atol": atol if np.ndim(atol) == 0 else dict(zip(model.state_names, atol.tolist())),
                    "limbs": limbs, "nfev": int(driver.nfev)},
         "sample_rate": rate,
         "closed_loop": controller is not None,
@@ -317,11 +321,17 @@ def simulate(
 
 def _absolute_tolerance(model, atol):
     """``atol`` as one float (the same for every state) or one per state of ``model``."""
+    if isinstance(atol, np.ndarray) and atol.ndim == 0:
+        atol = atol.item()
     if isinstance(atol, dict):
         for prefix, value in atol.items():
             if not isinstance(prefix, str):
                 raise ValueError(f"atol's keys must be state-name prefixes (str), got {prefix!r}")
             check.positive(f"atol[{prefix!r}]", value)
+            if not any(name.startswith(prefix) for name in model.state_names):
+                # a misspelt prefix would silently leave its states at the fallback
+                raise ValueError(f"atol's prefix {prefix!r} matches no state of the model "
+                                 f"({', '.join(model.state_names)})")
         per_state = []
         for name in model.state_names:
             matching = [p for p in atol if name.startswith(p)]

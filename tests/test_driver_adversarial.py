@@ -217,13 +217,13 @@ def test_per_state_atol_survives_npz_and_is_documented_absent_from_csv(tmp_path)
     schedule = Schedule.from_segments([(0.2, {}), (0.2, {"RQ": 2.0})])
     rec = simulate(model, schedule, controller=lambda t, s: [0.0, 0.0, 1.0 * (t > 0.1), 0.0])
     atol = rec.metadata["solver"]["atol"]
-    assert atol == [1e-6 if n.startswith("w_") else 1e-9 for n in model.state_names]
+    assert atol == {n: 1e-6 if n.startswith("w_") else 1e-9 for n in model.state_names}
     rec.save(tmp_path / "r.npz")
     assert load_recording(tmp_path / "r.npz").metadata["solver"]["atol"] == atol
     rec.save(tmp_path / "r.csv")  # CSV keeps no metadata (load_recording's docstring)
     np.testing.assert_array_equal(load_recording(tmp_path / "r.csv").sensor, rec.sensor)
     # the recorded tolerances reproduce the recording
-    again = simulate(model, schedule, atol=np.array(atol), controller=lambda t, s: [0.0, 0.0, 1.0 * (t > 0.1), 0.0])
+    again = simulate(model, schedule, atol=atol, controller=lambda t, s: [0.0, 0.0, 1.0 * (t > 0.1), 0.0])
     np.testing.assert_array_equal(again.sensor, rec.sensor)
 
 

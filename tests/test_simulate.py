@@ -281,13 +281,15 @@ def test_absolute_tolerance_per_state():
     sched = Schedule.from_segments([(0.5, {}), (0.5, {"RQ": 2.0}), (0.5, {})])
     rec = simulate(model, sched)  # the ECCEROBOT default: 1e-6 rad/s on the spool speeds
     want = [1e-6 if n.startswith("w_") else 1e-9 for n in model.state_names]
-    assert rec.metadata["solver"]["atol"] == want
-    same = simulate(model, sched, atol=np.array(want))
-    np.testing.assert_array_equal(rec.sensor, same.sensor)
+    assert rec.metadata["solver"]["atol"] == dict(zip(model.state_names, want))
+    for same in (np.array(want), rec.metadata["solver"]["atol"]):  # one per state, or as recorded
+        np.testing.assert_array_equal(rec.sensor, simulate(model, sched, atol=same).sensor)
+    assert simulate(model, sched, atol=np.array(1e-9)).metadata["solver"]["atol"] == 1e-9
     uniform = simulate(model, sched, atol={"": 1e-9, "q": 1e-9})
     assert uniform.metadata["solver"]["atol"] == 1e-9
     np.testing.assert_array_equal(uniform.sensor, simulate(model, sched, atol=1e-9).sensor)
     for bad, match in [({"w_": 1e-6}, "no tolerance for the state 'q_R'"), ({"": 0.0}, r"atol\[''\]"),
+                       ({"": 1e-9, "W_": 1e-6}, "prefix 'W_' matches no state"),
                        (np.full(3, 1e-9), "one tolerance per state"), ({"": float("nan")}, "atol"),
                        (np.r_[-1.0, np.full(11, 1e-9)], "state 'q_R'")]:
         with pytest.raises(ValueError, match=match):
