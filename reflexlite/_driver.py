@@ -94,10 +94,7 @@ class Driver:
         else:
             runs = {}
             for k, (index, columns) in enumerate(zip(model.limb_states, model.limb_actuators)):
-                # restarted only where one of this limb's muscles switches
-                levels = schedule.levels[:, list(columns)]
-                keep = np.append(True, np.any(levels[1:] != levels[:-1], axis=1))
-                bounds = _snap(np.append(schedule.breaks[:-1][keep], self.duration), self.t, self.duration)
+                bounds = self._switches(columns)  # restarted only where one of its muscles switches
                 own = np.empty((len(index), len(self.t)))
                 rhs = lambda a, k=k: model.limb_rhs(k, a, reuse=self.reuse)  # noqa: E731 - one per limb
                 runs[k] = _into(states, index, own, self._segments(rhs, bounds, y[index], own, index))
@@ -124,16 +121,11 @@ class Driver:
             ys[index] = part
         return start, stop, ys
 
-    def _limb_breaks(self, n_legs):
-        # per limb: the schedule's breaks where one of its scheduled muscles switches (in
-        # closed loop the controller commands the leg muscles, the schedule the others)
-        levels, breaks = self.schedule.levels, self.schedule.breaks
-        found = []
-        for columns in self.model.limb_actuators:
-            own = [c for c in columns if c >= n_legs]
-            switch = np.any(levels[1:, own] != levels[:-1, own], axis=1)
-            found.append(np.append(_snap(breaks[1:-1][switch], self.t, self.duration), self.duration))
-        return found
+    def _switches(self, columns):
+        # the schedule's breaks where one of the muscles `columns` switches, with 0 and the end
+        levels = self.schedule.levels[:, list(columns)]
+        keep = np.append(True, np.any(levels[1:] != levels[:-1], axis=1))
+        return _snap(np.append(self.schedule.breaks[:-1][keep], self.duration), self.t, self.duration)
 
     def _limb_part(self, k, levels, a, end, y):
         # One limb's states on (a, end]. A limb whose own activations have not changed
@@ -143,12 +135,13 @@ class Driver:
         # commands in a few long integrations.
         own = levels[list(self.model.limb_actuators[k])]
         run = self._runs.get(k)
+        held = run is not None and np.array_equal(run.levels, own)
         start, stop = self.after(a, strict=True), self.after(end, strict=True)
-        if run is not None and np.array_equal(run.levels, own) and run.first <= start:
+        if held and run.first <= start:
             part = run.read(self.t, start, stop, end)
             if part is not None:
                 return start, stop, part
-        reach = 1 if run is None or not np.array_equal(run.levels, own) else min(2 * run.reach, _LOOKAHEAD)
+        reach = min(2 * run.reach, _LOOKAHEAD) if held else 1
         ahead = min(start + reach - 1, len(self.t) - 1)
         breaks = self._own_breaks[k]
         limit = float(breaks[min(np.searchsorted(breaks, end, side="left"), len(breaks) - 1)])
@@ -176,7 +169,10 @@ class Driver:
         since, period, grow = 0, None, 1
         levels = schedule.levels[0].copy()
         self._runs = {}  # limb -> _LimbRun: the integration each limb is read from
-        self._own_breaks = self._limb_breaks(n_legs)
+        # per limb: where one of its scheduled muscles switches (the controller commands the
+        # leg muscles, the schedule the others)
+        self._own_breaks = [self._switches([c for c in columns if c >= n_legs])
+                            for columns in model.limb_actuators]
 
         def record(rows, ys, activation):  # the controller reads the sensors as we go
             ch = model.channels(ys, activation)
