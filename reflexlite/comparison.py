@@ -28,10 +28,9 @@ import numpy as np
 
 from . import _validate as check
 from .expected import check_connectivity, expected_signs
-from .learner import RULES, ConnectivityLearner
+from .learner import RULES, ConnectivityLearner, seeded_rule
 from .metrics import selectivity
 from .recording import Recording
-from .rules import HebbianRule
 
 __all__ = ["compare_rules", "delayed", "first_window", "fit_rule", "summarize", "with_sensor_noise"]
 
@@ -103,7 +102,7 @@ def fit_rule(recording, rule, *, rest_until, seed=0):
     recording : Recording
         The twitch recording to learn from.
     rule : str or rule object
-        ``"hebbian"`` (a :class:`HebbianRule` seeded with ``seed``), or
+        ``"hebbian"`` (a :class:`~reflexlite.rules.HebbianRule` seeded with ``seed``), or
         anything :class:`ConnectivityLearner` takes as its ``rule``.
     rest_until : float
         End of the initial rest in s (passed to :meth:`ConnectivityLearner.fit`).
@@ -115,7 +114,7 @@ def fit_rule(recording, rule, *, rest_until, seed=0):
     ConnectivityLearner
         The fitted learner.
     """
-    chosen = HebbianRule(seed=int(seed)) if rule == "hebbian" else rule
+    chosen = seeded_rule(rule, seed)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # a motor that never twitched: its row is 0 anyway
         return ConnectivityLearner(rule=chosen).fit(recording, rest_until=rest_until)

@@ -174,6 +174,27 @@ class ConnectivityCheck:
         }
 
 
+def sign_disagreements(got, want, firm):
+    """Count the disagreements of a learned sign matrix with an expected one.
+
+    Parameters
+    ----------
+    got, want : ndarray of int
+        Learned and expected signs (-1, 0, 1), the same shape.
+    firm : ndarray of bool
+        The entries that count (the others are "either").
+
+    Returns
+    -------
+    tuple of int
+        ``(wrong_signs, missing, false)``: both nonzero with opposite signs,
+        expected but not learned, learned but not expected.
+    """
+    return (int(np.sum(firm & (got != 0) & (want != 0) & (got != want))),
+            int(np.sum(firm & (got == 0) & (want != 0))),
+            int(np.sum(firm & (got != 0) & (want == 0))))
+
+
 def _predicted(prediction, motor_names, sensor_names):
     # the prediction's signs and "either" entries on these channels, by name
     rows = {m: i for i, m in enumerate(prediction.motor_names)}
@@ -222,14 +243,15 @@ def check_connectivity(learned, muscle, motor_names, sensor_names, *, names=HIP,
     cross = np.array([[limb is not None and limb != names.limb_of(m) for limb in limbs]
                       for m in motor_names], dtype=bool)
     firm = np.ones(want.shape, dtype=bool) if either is None else ~either
+    wrong, missing, false = sign_disagreements(got, want, firm)
     return ConnectivityCheck(
         expected=want,
         learned=got,
         motor_names=tuple(motor_names),
         sensor_names=tuple(sensor_names),
-        false_connections=int(np.sum(firm & (got != 0) & (want == 0))),
-        missing_connections=int(np.sum(firm & (got == 0) & (want != 0))),
-        wrong_signs=int(np.sum(firm & (got != 0) & (want != 0) & (got != want))),
+        false_connections=false,
+        missing_connections=missing,
+        wrong_signs=wrong,
         cross_leg=int(np.sum((got != 0) & cross)),
         either=either,
         basis="thesis" if prediction is None else "prediction",

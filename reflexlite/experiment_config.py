@@ -18,7 +18,7 @@ from .bodies import BODIES, PlanarBody
 from .body import BodyParams
 from .channels import HIP
 from .integrators import METHODS
-from .learner import RULES, ConnectivityLearner
+from .learner import RULES, ConnectivityLearner, seeded_rule
 from .model import BodyModel, HipModel
 from .muscles import MUSCLE_MODELS, muscle_params
 from .protocol import ProtocolParams
@@ -259,7 +259,7 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
         -------
         ConnectivityLearner
         """
-        rule = RULES[self.rule](seed=int(seed)) if self.rule == "hebbian" else self.rule
+        rule = seeded_rule(self.rule, seed)
         params = {"rule": rule, "threshold": self.threshold, "max_lag": self.max_lag, **overrides}
         return ConnectivityLearner(**params)
 

@@ -116,6 +116,27 @@ class ExperimentResult:
         return out
 
 
+def learning_stage(config, seed):
+    """Simulate the learning stage of an experiment.
+
+    Parameters
+    ----------
+    config : ExperimentConfig
+        The experiment's settings (body, muscles, protocol, sample rate, method).
+    seed : int
+        Seed of the protocol's random draws.
+
+    Returns
+    -------
+    tuple
+        ``(model, plan, recording)``: the body model, the protocol plan
+        (:class:`~reflexlite.protocol.ProtocolPlan`) and the sampled recording.
+    """
+    model = config.model()
+    plan = learning_schedule(config.protocol, seed, names=model.names)
+    return model, plan, simulate(model, plan.schedule, sample_rate=config.sample_rate, method=config.method)
+
+
 def run_experiment(config=None, seed=0, *, name="experiment", reflex=True):
     """Run the learning stage, fit the learner, check it and (optionally) test the reflexes.
 
@@ -136,9 +157,7 @@ def run_experiment(config=None, seed=0, *, name="experiment", reflex=True):
     config = ExperimentConfig() if config is None else config
     if not isinstance(config, ExperimentConfig):
         raise ValueError(f"config must be an ExperimentConfig, got {type(config).__name__}")
-    model = config.model()
-    plan = learning_schedule(config.protocol, seed, names=model.names)
-    recording = simulate(model, plan.schedule, sample_rate=config.sample_rate, method=config.method)
+    model, plan, recording = learning_stage(config, seed)
     learner = config.learner(seed).fit(recording, rest_until=plan.rest_until)
     result_check = check_connectivity(learner.Q_, config.muscle, learner.motor_names_, learner.sensor_names_,
                                       names=model.names, prediction=config.prediction())

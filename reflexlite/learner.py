@@ -84,6 +84,25 @@ class NotFittedError(RuntimeError):
 RULES = {rule.name: rule for rule in (ThesisRule, DifferentialRule, HebbianRule)}
 
 
+def seeded_rule(rule, seed):
+    """The rule to give :class:`ConnectivityLearner` for a run with ``seed``.
+
+    Parameters
+    ----------
+    rule : str or rule object
+        A key of :data:`RULES` or a rule object.
+    seed : int
+        The run's seed: the Hebbian rule's initial weights are drawn from it.
+
+    Returns
+    -------
+    str or rule object
+        ``rule`` itself, but ``"hebbian"`` becomes a
+        :class:`~reflexlite.rules.HebbianRule` seeded with ``seed``.
+    """
+    return HebbianRule(seed=int(seed)) if rule == "hebbian" else rule
+
+
 class ConnectivityLearner(Params):
     """Learn adjacency ``A`` and quantified connectivity ``Q`` from a recording.
 

@@ -80,6 +80,7 @@ class ReflexTest:
         return tuple(float(v) for v in recording.channel(motor)[active[0]::window])
 
     def _series(self, motor, ablated, what):
+        motor = motor or self.names.motor(self.stretched)
         windows = self.ablated_windows if ablated else self.windows
         if not windows:
             return ()
@@ -101,7 +102,7 @@ class ReflexTest:
         tuple of float
             One value per controller window (empty if the controller never acted).
         """
-        return self._series(motor or self.names.motor(self.stretched), ablated, "command")
+        return self._series(motor, ablated, "command")
 
     def force_parts(self, motor=None, *, ablated=False):
         """The force sensors' share of each command of ``motor`` (default the stretched muscle's).
@@ -118,7 +119,7 @@ class ReflexTest:
         tuple of float
             One value per controller window (empty if the controller never acted).
         """
-        return self._series(motor or self.names.motor(self.stretched), ablated, "force_part")
+        return self._series(motor, ablated, "force_part")
 
     def length_parts(self, motor=None, *, ablated=False):
         """The length sensors' share of each command of ``motor`` (default the stretched muscle's).
@@ -135,7 +136,7 @@ class ReflexTest:
         tuple of float
             One value per controller window (empty if the controller never acted).
         """
-        return self._series(motor or self.names.motor(self.stretched), ablated, "length_part")
+        return self._series(motor, ablated, "length_part")
 
     @property
     def onset(self):  # property: numpydoc ignore=RT01

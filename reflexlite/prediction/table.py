@@ -23,6 +23,7 @@ import numpy as np
 
 from .. import _validate as check
 from ..bodies.planar import PlanarBody
+from ..expected import sign_disagreements
 from .linear import bound_laws, linearize, muscle_record, pulse_response, relaxed_forces
 from .twitch import sensor_readings, twitch_states
 
@@ -118,10 +119,7 @@ class Prediction:
         got = np.sign(check.finite_array("learned", learned, ndim=2)).astype(int)
         if got.shape != self.signs.shape:
             raise ValueError(f"learned has shape {got.shape}, the prediction {self.signs.shape}")
-        firm = ~self.either
-        wrong = int(np.sum(firm & (got != 0) & (self.signs != 0) & (got != self.signs)))
-        missing = int(np.sum(firm & (got == 0) & (self.signs != 0)))
-        false = int(np.sum(firm & (got != 0) & (self.signs == 0)))
+        wrong, missing, false = sign_disagreements(got, self.signs, ~self.either)
         return {"wrong_signs": wrong, "missing": missing, "false": false,
                 "correct": wrong + missing + false == 0}
 

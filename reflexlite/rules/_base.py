@@ -115,6 +115,27 @@ class Rule(Params):
         raise NotImplementedError
 
 
+def non_negative_threshold(threshold):
+    """``threshold`` as a float >= 0 (a rule whose cut is not a fraction: ``|Q|`` or ``|W|``).
+
+    Parameters
+    ----------
+    threshold : float
+        The proposed threshold.
+
+    Returns
+    -------
+    float
+        ``threshold``, checked.
+
+    Raises
+    ------
+    ValueError
+        If ``threshold`` is negative or not a finite number.
+    """
+    return check.non_negative("threshold", threshold)
+
+
 def thresholded(raw, strength, threshold):
     """``(A, Q)``: ``A = strength > threshold`` and ``Q = raw`` where ``A``, else 0."""
     A = (strength > threshold).astype(np.int8)

@@ -49,7 +49,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _validate as check
-from ._base import Rule, RuleResult, thresholded
+from ._base import Rule, RuleResult, non_negative_threshold, thresholded
 
 
 def differential_hebbian(motor_step, sensor_step, max_lag):
@@ -104,26 +104,7 @@ class DifferentialRule(Rule):
     default_threshold = 0.2
     default_max_lag = 10
 
-    @staticmethod
-    def check_threshold(threshold):
-        """``threshold`` as a float >= 0 (a cut on ``|Q|``, which can exceed 1).
-
-        Parameters
-        ----------
-        threshold : float
-            The proposed threshold.
-
-        Returns
-        -------
-        float
-            ``threshold``, checked.
-
-        Raises
-        ------
-        ValueError
-            If ``threshold`` is negative or not a finite number.
-        """
-        return check.non_negative("threshold", threshold)
+    check_threshold = staticmethod(non_negative_threshold)
 
     def __init__(self):
         pass

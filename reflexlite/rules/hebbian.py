@@ -61,7 +61,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _validate as check
-from ._base import Rule, RuleResult, thresholded
+from ._base import Rule, RuleResult, non_negative_threshold, thresholded
 
 
 def running_max(magnitude, start):
@@ -184,26 +184,7 @@ class HebbianRule(Rule):
     default_max_lag = None
     uses_lag = False
 
-    @staticmethod
-    def check_threshold(threshold):
-        """``threshold`` as a float >= 0 (a cut on ``|W|``, in ranges per second).
-
-        Parameters
-        ----------
-        threshold : float
-            The proposed threshold.
-
-        Returns
-        -------
-        float
-            ``threshold``, checked.
-
-        Raises
-        ------
-        ValueError
-            If ``threshold`` is negative or not a finite number.
-        """
-        return check.non_negative("threshold", threshold)
+    check_threshold = staticmethod(non_negative_threshold)
 
     def __init__(self, tau=1.0, init_scale=0.01, seed=0, record_every=1.0):
         self.tau = tau

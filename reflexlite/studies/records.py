@@ -18,8 +18,8 @@ import numpy as np
 
 from ..channels import HIP
 from ..expected import check_connectivity
-from ..experiments import run_experiment
-from ..protocol import learning_schedule, reflex_stimulus
+from ..experiments import learning_stage, run_experiment
+from ..protocol import reflex_stimulus
 from ..reflex_tests import reflex_test
 from ..simulate import simulate
 
@@ -194,8 +194,7 @@ def rule_comparison(config, seed, *, delays=(), noise=()):
     """
     from ..comparison import compare_rules
 
-    plan = learning_schedule(config.protocol, seed)
-    recording = simulate(config.model(), plan.schedule, sample_rate=config.sample_rate, method=config.method)
+    _, plan, recording = learning_stage(config, seed)
     return {"seed": int(seed),
             "conditions": compare_rules(recording, config.muscle, rest_until=plan.rest_until,
                                         seed=seed, delays=delays, noise=noise)}
@@ -234,9 +233,7 @@ def first_reflexes(config, seed, *, muscles=HIP.leg, matched=()):
     from ..comparison import first_window, fit_rule
     from ..learner import RULES
 
-    plan = learning_schedule(config.protocol, seed)
-    model = config.model()
-    recording = simulate(model, plan.schedule, sample_rate=config.sample_rate, method=config.method)
+    model, plan, recording = learning_stage(config, seed)
     stretches = {m: simulate(model, reflex_stimulus(m, amplitude=config.reflex_amplitude),
                              sample_rate=config.sample_rate, method=config.method) for m in muscles}
     out = {}
