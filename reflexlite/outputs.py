@@ -241,7 +241,7 @@ class OutputSet:
         self._remove_stale_staging(base)
         self.real = real
         # named before it exists: a Ctrl-C just after mkdir (before __enter__ returns, when
-        # __exit__ will not run) still finds it for abort()
+        # __exit__ will not run) still finds it for __enter__'s abort()
         self.staging = base / f"{_STAGING}-{real.name}.{os.getpid()}-{os.urandom(16).hex()}"
         try:
             self.staging.mkdir()
@@ -351,7 +351,13 @@ class OutputSet:
             self.staging = None
 
     def __enter__(self):
-        return self.open() if self.staging is None else self
+        if self.staging is not None:
+            return self
+        try:
+            return self.open()
+        except BaseException:  # a Ctrl-C just after the mkdir: __exit__ will not run
+            self.abort()
+            raise
 
     def __exit__(self, exc_type, exc, tb):
         self.abort()

@@ -27,7 +27,7 @@ def test_unrolled_hip_step_is_the_loop_bit_for_bit(muscle):
         activation = np.where(rng.random(8) < 0.4, rng.uniform(0.0, 3.0, 8), 0.0)
         model, lm, muscles, constants = _hip_parts(muscle, activation)
         assert len(muscles) == 4
-        unrolled = assembly._step_hip(muscles, *constants, 0, 1)
+        unrolled = assembly._step_hip4(muscles, *constants, 0, 1)
         loop = assembly._step_hip_loop(muscles, *constants, 0, 1)
         for _ in range(10):
             y = (model.rest_state()[model.limb_states[0]]
@@ -42,8 +42,8 @@ def test_the_loop_serves_other_muscle_counts():
     # three muscles through the loop == four unrolled, the fourth pulling with no force
     model, lm, muscles, constants = _hip_parts(HillParams(), np.array([1.0, 0, 0, 0, 0.5, 0, 0, 0]))
     silent = (muscles[3][0], lambda length, speed, y, dy: 0.0)
-    three = assembly._step_hip(muscles[:3], *constants, 0, 1)
-    four = assembly._step_hip(muscles[:3] + (silent,), *constants, 0, 1)
+    three = assembly._step_hip_loop(muscles[:3], *constants, 0, 1)
+    four = assembly._step_hip4(muscles[:3] + (silent,), *constants, 0, 1)
     y = [0.3, -0.7]
     got, want = [0.0, 0.0], [0.0, 0.0]
     three(y, got)

@@ -42,8 +42,12 @@ def assemble(chain, paths, kernels, gravity, index):
         angle_laws = [angle_law(p, chain) for p in paths]
         joint = chain.joints[0]
         if all(law is not None for law in angle_laws) and not joint.stiffness and joint.limits is None:
+            # one joint, no spring or limits, every path from the pelvis to the segment (the
+            # thesis's hip): HipModel's arithmetic in its order, with the angle laws of
+            # reflexlite.body; written out for the thesis's four muscles (two and two externals)
             (gs,), (h,) = (gravity * s for s in chain.first_moments), chain.joint_inertias
-            return _step_hip(tuple(zip(angle_laws, kernels)), gs, joint.damping, 1.0 / h, *index)
+            hip = _step_hip4 if len(paths) == 4 else _step_hip_loop
+            return hip(tuple(zip(angle_laws, kernels)), gs, joint.damping, 1.0 / h, *index)
         muscles = tuple(zip((path_law(p, chain) for p in paths), kernels))
         return _step_one(muscles, chain.frames_law(), *chain.passive_law(gravity), *index)
     muscles = tuple(zip((path_law(p, chain) for p in paths), kernels))
@@ -51,14 +55,6 @@ def assemble(chain, paths, kernels, gravity, index):
     if n == 2:
         return _step_two(muscles, kin, acc, *index)
     return _step_any(muscles, kin, acc, n, index)
-
-
-def _step_hip(muscles, gs, b, inv_h, iq, iw):
-    # one joint, no spring or limits, every path from the pelvis to the segment (the thesis's
-    # hip): HipModel's arithmetic in its order, with the angle laws of reflexlite.body
-    if len(muscles) == 4:  # the thesis's leg (two muscles, two externals): the same, unrolled
-        return _step_hip4(muscles, gs, b, inv_h, iq, iw)
-    return _step_hip_loop(muscles, gs, b, inv_h, iq, iw)
 
 
 def _step_hip_loop(muscles, gs, b, inv_h, iq, iw):

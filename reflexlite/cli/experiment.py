@@ -132,7 +132,6 @@ def _run_experiment(args, out):
         # is, the plain message (the old set's manifest is already gone: it reads as incomplete)
         if committing:
             raise
-        outputs.abort()  # staged but not yet inside the with block: __exit__ did not run
         raise KeyboardInterrupt(f"interrupted; {str(args.out)!r} left as it was") from None
 
     c = result.check

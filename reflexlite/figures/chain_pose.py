@@ -112,7 +112,8 @@ class ChainLayout:
         """
         return tuple(limb + m for m in self._limb(limb).all_names)
 
-    def colour(self, muscle):
+    @staticmethod
+    def colour(muscle):
         """A colour per muscle code (:data:`LEG_COLOURS`, the hip's for ``Q`` and ``B``).
 
         Parameters

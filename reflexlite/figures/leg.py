@@ -168,10 +168,9 @@ def fig_stretch_response(recording, side, stretcher, commands, fig=None, *, loop
     # the limb's own muscles: those with a motor channel (the external muscles have none)
     lengths = [n for n in recording.sensor_names
                if n.startswith("L_" + side) and "M_" + n[2:] in recording.motor_names]
-    layout_colours = ChainLayout.colour
     for name in lengths:
         x = recording.channel(name)
-        left.plot(recording.time, 1e3 * (x - x[0]), color=layout_colours(None, name[2:]),
+        left.plot(recording.time, 1e3 * (x - x[0]), color=ChainLayout.colour(name[2:]),
                   label=subscript(name))
     left.set_xlabel("time (s)")
     left.set_ylabel("length change (mm)")

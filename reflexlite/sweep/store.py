@@ -21,11 +21,23 @@ from .. import __version__
 from .._atomic import write_text_atomic
 from .grid import EXPERIMENT, SCHEMA, code_fingerprint, run_key
 from .parameters import experiment_config, run_params
-from .results import COUNTS, OUTCOMES, format_summary, load_results, result_columns, summarize
+from .results import (
+    COLUMNS,
+    COUNTS,
+    OUTCOMES,
+    SUMMARY_COLUMNS,
+    csv_text,
+    format_summary,
+    load_results,
+    result_columns,
+    row,
+    summarize,
+)
 
 # the tables' names that lived here before sweep/results.py, for old imports
-__all__ = ["COUNTS", "LOCK", "OUTCOMES", "JsonStore", "RunStore", "check_record", "format_summary",
-           "load_results", "locked", "result_columns", "summarize"]
+__all__ = ["COLUMNS", "COUNTS", "LOCK", "OUTCOMES", "SUMMARY_COLUMNS", "JsonStore", "RunStore",
+           "check_record", "csv_text", "format_summary", "load_results", "locked", "result_columns", "row",
+           "summarize"]
 
 try:
     import fcntl
