@@ -134,13 +134,24 @@ def test_refit_with_another_rule_drops_the_old_rules_attributes(exp1):
 # --------------------------------------------------------------------------
 
 
-def test_thesis_rule_is_bit_identical_to_commit_562079f():
+def test_thesis_rule_matches_its_stored_results_from_commit_562079f():
+    # The reference was computed on another machine. What is discrete there (the adjacency, the best
+    # lags, the signs of Q) must be identical; C is a ratio of sample counts (an elementwise IEEE
+    # comparison decides each count, the same on every CPU) and Q a sum over at most a few thousand
+    # samples, whose order SIMD and BLAS may change: n * eps ~ 1e4 * 1.1e-16 ~ 1e-12 of the largest
+    # term. rtol 1e-10 with atol 1e-10 of the matrix's largest entry admits that and nothing more:
+    # any change to eqs. 6-9 themselves moves Q by far more (the smallest stored |Q| is 4e-3).
     reference = json.loads((DATA / "thesis_rule_562079f.json").read_text())["results"]
     assert sorted(reference) == sorted(FIXTURES)
     for name, want in reference.items():
         learner = ConnectivityLearner(rule="thesis").fit(load_recording(DATA / name))
-        for key, got in (("C", learner.C_), ("A", learner.A_), ("Q", learner.Q_), ("best_lag", learner.best_lag_)):
-            np.testing.assert_array_equal(got, np.array(want[key]), err_msg=f"{name} {key}")
+        want = {key: np.array(value) for key, value in want.items()}
+        np.testing.assert_array_equal(learner.A_, want["A"], err_msg=f"{name} A")
+        np.testing.assert_array_equal(learner.best_lag_, want["best_lag"], err_msg=f"{name} best_lag")
+        np.testing.assert_array_equal(np.sign(learner.Q_), np.sign(want["Q"]), err_msg=f"{name} sign(Q)")
+        for key, got in (("C", learner.C_), ("Q", learner.Q_)):
+            scale = np.abs(want[key]).max()
+            np.testing.assert_allclose(got, want[key], rtol=1e-10, atol=1e-10 * scale, err_msg=f"{name} {key}")
 
 
 # --------------------------------------------------------------------------
