@@ -3,7 +3,7 @@
 Not the package's simulator (that is phase 2's work): a minimal driver over
 :meth:`reflexlite.bodies.limb.Limb.rhs` with the Hill muscles' kernels and
 :func:`scipy.integrate.odeint` (LSODA, the simulator's default, rtol 1e-7,
-atol 1e-8), sampling at 20 Hz with :func:`reflexlite.simulate`'s convention
+atol 1e-8), sampling at 20 Hz with :func:`reflexlite.simulation.simulate`'s convention
 (a sample holds the state at its time and the force read with the command in
 effect just before it). Two ways:
 
@@ -11,7 +11,7 @@ effect just before it). Two ways:
   muscles' commands change: a quiet leg runs through the other leg's twitches
   in long steps;
 - ``joint``: both legs as one state, restarted at every switch (what
-  :func:`reflexlite.simulate` does for the hip today).
+  :func:`reflexlite.simulation.simulate` does for the hip today).
 
 It times both against the MuJoCo leg (:mod:`mujoco_leg`) in the same run,
 runs the thesis's learner on the recording and compares the learned table
@@ -30,10 +30,10 @@ import numpy as np
 from scipy.integrate import odeint
 
 from reflexlite.bodies import leg_body
-from reflexlite.learner import ConnectivityLearner
+from reflexlite.expected import bound_laws, linearize, predict, relaxed_forces
+from reflexlite.learning.learner import ConnectivityLearner
 from reflexlite.muscles import HillParams
-from reflexlite.prediction import bound_laws, linearize, predict, relaxed_forces
-from reflexlite.recording import Recording
+from reflexlite.recording.record import Recording
 
 RTOL, ATOL, RATE = 1e-7, 1e-8, 20.0
 

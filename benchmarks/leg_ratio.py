@@ -3,7 +3,7 @@
 For each round, interleaved (so that load on a shared machine hits both
 alike), this script times:
 
-- reflexlite: :func:`reflexlite.simulate` of :class:`reflexlite.model.BodyModel`
+- reflexlite: :func:`reflexlite.simulation.simulate` of :class:`reflexlite.model.BodyModel`
   on :func:`reflexlite.bodies.leg_body` (Hill muscles, the default path:
   odeint, limb by limb) under the learning stage of ``experiment 1 --body
   leg`` (:func:`reflexlite.protocol.learning_schedule` with the leg's names,

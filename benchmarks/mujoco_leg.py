@@ -26,9 +26,9 @@ import time
 import numpy as np
 
 from reflexlite.bodies import PELVIS, leg_body
+from reflexlite.expected import bind_laws, linearize
 from reflexlite.muscles import HillParams
-from reflexlite.prediction import bind_laws, linearize
-from reflexlite.recording import Recording
+from reflexlite.recording.record import Recording
 
 TIMESTEP = 0.001
 STEPS_PER_SAMPLE = 50  # 20 Hz
@@ -139,8 +139,8 @@ def main(argv=None):
     import mujoco_peer
     from leg_protocol import learning_plan
 
-    from reflexlite.learner import ConnectivityLearner
-    from reflexlite.prediction import predict
+    from reflexlite.expected import predict
+    from reflexlite.learning.learner import ConnectivityLearner
     from reflexlite.protocol import learning_schedule
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

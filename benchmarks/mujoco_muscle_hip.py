@@ -57,8 +57,8 @@ import numpy as np
 
 from reflexlite.body import BodyParams, path_length
 from reflexlite.protocol import ProtocolParams, learning_schedule
-from reflexlite.recording import Recording
-from reflexlite.schedule import ACTUATORS, LEG_ACTUATORS
+from reflexlite.recording.record import Recording
+from reflexlite.simulation.schedule import ACTUATORS, LEG_ACTUATORS
 
 TIMESTEP = 0.001  # s, MuJoCo's integration step
 CONVENTIONS = ("before", "after")
@@ -147,11 +147,11 @@ def mjcf(hip=None, body=None):
 
 
 def record(schedule, *, convention="after", sample_rate=20.0, hip=None, body=None):
-    """Run ``schedule`` on the muscle hip and return the :class:`~reflexlite.recording.Recording`.
+    """Run ``schedule`` on the muscle hip and return the :class:`~reflexlite.recording.record.Recording`.
 
     Parameters
     ----------
-    schedule : reflexlite.schedule.Schedule
+    schedule : reflexlite.simulation.schedule.Schedule
         Commands of the eight actuators (e.g. from :func:`reflexlite.protocol.learning_schedule`).
     convention : {"after", "before"}
         When the sensors are read relative to the new command (module docstring).

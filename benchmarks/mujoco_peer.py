@@ -27,8 +27,8 @@ import numpy as np
 from reflexlite.body import SIDES, BodyParams, path_length
 from reflexlite.model import MOTOR_NAMES, SENSOR_NAMES, HipModel
 from reflexlite.muscles import HillParams
-from reflexlite.recording import Recording
-from reflexlite.schedule import ACTUATORS
+from reflexlite.recording.record import Recording
+from reflexlite.simulation.schedule import ACTUATORS
 
 TIMESTEP = 0.001
 STEPS_PER_SAMPLE = 50  # 20 Hz
@@ -126,8 +126,8 @@ def run(schedule, body=None, hill=None):
 
 
 if __name__ == "__main__":
-    from reflexlite.expected import check_connectivity
-    from reflexlite.learner import ConnectivityLearner
+    from reflexlite.expected.thesis import check_connectivity
+    from reflexlite.learning.learner import ConnectivityLearner
     from reflexlite.protocol import learning_schedule
 
     plan = learning_schedule(seed=0)

@@ -43,8 +43,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 # what the command imports before it starts work, without and with figures
-IMPORTS = {False: "import reflexlite.cli, reflexlite.experiments",
-           True: "import reflexlite.cli, reflexlite.experiments, reflexlite.figures"}
+IMPORTS = {False: "import reflexlite.cli, reflexlite.experiments.run",
+           True: "import reflexlite.cli, reflexlite.experiments.run, reflexlite.figures"}
 
 
 def _wall(cmd, pythonpath=None):

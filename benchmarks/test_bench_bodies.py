@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from reflexlite.bodies import hip_body, leg_body
+from reflexlite.expected import bind_laws, linearize
 from reflexlite.model import HipModel
 from reflexlite.muscles import HillParams
-from reflexlite.prediction import bind_laws, linearize
 
 
 def limb_rhs(body, active):

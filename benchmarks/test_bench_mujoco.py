@@ -6,8 +6,8 @@ pytest.importorskip("mujoco")
 
 import mujoco_peer
 
-from reflexlite.expected import check_connectivity
-from reflexlite.learner import ConnectivityLearner
+from reflexlite.expected.thesis import check_connectivity
+from reflexlite.learning.learner import ConnectivityLearner
 
 
 @pytest.mark.benchmark(group="learning stage")

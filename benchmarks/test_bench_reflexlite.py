@@ -13,11 +13,11 @@ from conftest import run
 
 from reflexlite import MOTOR_NAMES, SENSOR_NAMES, Recording, load_recording
 from reflexlite.experiments import ExperimentConfig, experiment_2, reflex_test
-from reflexlite.learner import ConnectivityLearner
+from reflexlite.learning.learner import ConnectivityLearner
 from reflexlite.model import HipModel
 from reflexlite.muscles import EccerobotParams
 from reflexlite.protocol import ProtocolParams, learning_schedule
-from reflexlite.simulate import simulate
+from reflexlite.simulation.simulate import simulate
 
 METHODS = [None, "solve_ivp"]
 SOLVE_IVP = {"hill": {"method": "DOP853", "rtol": 1e-6, "atol": 1e-9},
@@ -134,7 +134,7 @@ def big_csv(tmp_path_factory):
 @pytest.mark.benchmark(group="csv reader")
 @pytest.mark.parametrize("reader", ["load_recording", "strict reader", "np.loadtxt"])
 def test_csv_reader(benchmark, big_csv, reader):
-    from reflexlite.io import csv as rio
+    from reflexlite.recording import csv as rio
 
     fn = {"load_recording": lambda: load_recording(big_csv), "strict reader": lambda: rio._read_csv_strict(big_csv),
           "np.loadtxt": lambda: np.loadtxt(big_csv, delimiter=",", skiprows=2)}[reader]

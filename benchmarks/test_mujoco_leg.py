@@ -18,8 +18,8 @@ import mujoco_leg
 from leg_protocol import learning_plan
 
 from reflexlite.bodies import Chain, hip_body, leg_body
-from reflexlite.learner import ConnectivityLearner
-from reflexlite.prediction import predict
+from reflexlite.expected import predict
+from reflexlite.learning.learner import ConnectivityLearner
 
 BODIES = {"leg": leg_body(), "hip": hip_body()}
 

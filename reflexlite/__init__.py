@@ -16,16 +16,16 @@ Modules, by role:
 - :mod:`reflexlite.muscles` -- the Hill muscle, the ECCEROBOT actuator, a physiological muscle;
 - :mod:`reflexlite.bodies` -- any planar body: chains, muscle paths, limbs, the hip and the leg;
 - :mod:`reflexlite.model` -- body plus muscles as one ODE model;
-- :mod:`reflexlite.schedule` -- piecewise-constant activations;
-- :mod:`reflexlite.integrators` -- SciPy's ODE solvers, a table by name;
-- :mod:`reflexlite.simulate` -- the segment-wise driver and sampler;
-- :mod:`reflexlite.recording` -- sampled signals; :mod:`reflexlite.io` -- their NPZ/CSV files;
+- :mod:`reflexlite.simulation.schedule` -- piecewise-constant activations;
+- :mod:`reflexlite.simulation.integrators` -- SciPy's ODE solvers, a table by name;
+- :mod:`reflexlite.simulation.simulate` -- the segment-wise driver and sampler;
+- :mod:`reflexlite.recording` -- sampled signals and their NPZ/CSV files;
 - :mod:`reflexlite.protocol` -- the single-muscle-twitch protocol;
-- :mod:`reflexlite.learner` -- the connectivity learner (eqs 6-9);
-- :mod:`reflexlite.expected` -- the thesis's expected signs and the check;
+- :mod:`reflexlite.learning.learner` -- the connectivity learner (eqs 6-9);
+- :mod:`reflexlite.expected.thesis` -- the thesis's expected signs and the check;
 - :mod:`reflexlite.reflex` -- the reflex controller (eq. 10);
-- :mod:`reflexlite.experiment_config` -- an experiment's settings;
-- :mod:`reflexlite.experiments` -- Experiments 1-3 end to end;
+- :mod:`reflexlite.experiments.config` -- an experiment's settings;
+- :mod:`reflexlite.experiments.run` -- Experiments 1-3 end to end;
 - :mod:`reflexlite.sweep`, :mod:`reflexlite.studies`, ``reflexlite.figures``, ``reflexlite.cli`` --
   parameter sweeps, the book's many-seed studies, the thesis's figures and the
   command line (imported on use).
@@ -35,7 +35,7 @@ from importlib.metadata import PackageNotFoundError, version
 
 from .body import BodyParams, LegParams, lengthening_speed, moment_arm, path_length
 from .channels import HIP, Channels
-from .expected import ConnectivityCheck, check_connectivity
+from .expected.thesis import ConnectivityCheck, check_connectivity
 from .experiments import (
     ExperimentConfig,
     ExperimentResult,
@@ -46,15 +46,15 @@ from .experiments import (
     reflex_test,
     run_experiment,
 )
-from .io import load_recording
-from .learner import ConnectivityLearner
+from .learning.learner import ConnectivityLearner
 from .model import MOTOR_NAMES, SENSOR_NAMES, HipModel
 from .muscles import EccerobotParams, HillParams, PhysiologicalParams, muscle_params
 from .protocol import ProtocolParams, ProtocolPlan, learning_schedule, reflex_stimulus
-from .recording import Recording
+from .recording.files import load_recording
+from .recording.record import Recording
 from .reflex import ReflexController
-from .schedule import ACTUATORS, EXTERNAL_ACTUATORS, LEG_ACTUATORS, Schedule
-from .simulate import simulate
+from .simulation.schedule import ACTUATORS, EXTERNAL_ACTUATORS, LEG_ACTUATORS, Schedule
+from .simulation.simulate import simulate
 
 try:
     __version__ = version("reflexlite")  # one source of truth: pyproject.toml

@@ -19,7 +19,7 @@ M_LB``; sensors the four forces, then the four lengths.
 
 Channel names are ``<kind>_<muscle>`` with the kind :data:`MOTOR`,
 :data:`FORCE` or :data:`LENGTH` (the recording format's convention:
-:mod:`reflexlite.recording`).
+:mod:`reflexlite.recording.record`).
 """
 
 from __future__ import annotations

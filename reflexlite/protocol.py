@@ -1,7 +1,7 @@
 """The learning-stage protocol: noise collection, single muscle twitches, perturbations.
 
 :func:`learning_schedule` turns :class:`ProtocolParams` and a seed into a
-:class:`~reflexlite.schedule.Schedule` the simulator runs, plus a
+:class:`~reflexlite.simulation.schedule.Schedule` the simulator runs, plus a
 :class:`ProtocolPlan` that says what happened when.
 
 The learning stage (thesis section 4.4):
@@ -60,7 +60,7 @@ import numpy as np
 
 from . import _validate as check
 from .channels import HIP, Channels
-from .schedule import Schedule
+from .simulation.schedule import Schedule
 
 #: Where a perturbation may start in its slot (see the module docstring).
 PLACEMENTS = ("slot", "overlap")

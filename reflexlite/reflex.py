@@ -126,7 +126,7 @@ class ReflexWindow:
 
 
 class ReflexController:
-    """Closed-loop reflex controller for :func:`reflexlite.simulate`.
+    """Closed-loop reflex controller for :func:`reflexlite.simulation.simulate`.
 
     Parameters
     ----------

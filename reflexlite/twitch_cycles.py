@@ -7,7 +7,7 @@ once, in an order drawn from a seeded :class:`numpy.random.Generator`
 :func:`twitch_slots` lays an order out as twitch slots (twitch, then wait)
 and :func:`cycled_schedule` builds the whole schedule: the protocol's noise
 phase, its settle, then the slots. The change of morphology
-(:mod:`reflexlite.morphology`) and the learned-against-predicted tests use it.
+(:mod:`reflexlite.studies.morphology`) and the learned-against-predicted tests use it.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import numpy as np
 from . import _validate as check
 from .channels import Channels
 from .protocol import ProtocolParams
-from .schedule import Schedule
+from .simulation.schedule import Schedule
 
 # Every bad input raises ValueError, even a wrong type (the package's convention).
 # ruff: noqa: TRY004

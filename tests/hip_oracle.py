@@ -16,7 +16,7 @@ from scipy.optimize import brentq
 from reflexlite.body import SIDES, BodyParams, path_law, path_length
 from reflexlite.channels import HIP
 from reflexlite.muscles import MUSCLE_MODELS, HillParams
-from reflexlite.schedule import ACTUATORS, LEG_ACTUATORS
+from reflexlite.simulation.schedule import ACTUATORS, LEG_ACTUATORS
 
 
 class _Muscle:
@@ -164,7 +164,7 @@ class OracleHipModel:
         Parameters
         ----------
         activation : array_like, shape (8,)
-            Activations in :data:`~reflexlite.schedule.ACTUATORS` order.
+            Activations in :data:`~reflexlite.simulation.schedule.ACTUATORS` order.
 
         Returns
         -------
@@ -271,7 +271,7 @@ class OracleHipModel:
         q : float
             Hip angle in rad.
         activation : array_like, shape (8,)
-            Activations in :data:`~reflexlite.schedule.ACTUATORS` order.
+            Activations in :data:`~reflexlite.simulation.schedule.ACTUATORS` order.
 
         Returns
         -------

@@ -15,7 +15,7 @@ from reflexlite.body import insertion_position
 from reflexlite.figures import player
 from reflexlite.figures.animation import animate
 from reflexlite.figures.pose import HipLayout, LimbPose
-from reflexlite.learner import ConnectivityLearner
+from reflexlite.learning.learner import ConnectivityLearner
 from reflexlite.model import SENSOR_NAMES
 from reflexlite.protocol import ProtocolParams, learning_schedule
 

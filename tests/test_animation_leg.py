@@ -12,8 +12,8 @@ from reflexlite.figures.chain_pose import ChainLayout, layout_from_metadata
 from reflexlite.figures.pose import HipLayout
 from reflexlite.model import BodyModel
 from reflexlite.muscles import HillParams
-from reflexlite.schedule import Schedule
-from reflexlite.simulate import simulate
+from reflexlite.simulation.schedule import Schedule
+from reflexlite.simulation.simulate import simulate
 
 
 @pytest.fixture(scope="module")

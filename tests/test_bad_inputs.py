@@ -22,7 +22,7 @@ import pytest
 
 from reflexlite import HipModel, Recording, Schedule, load_recording, simulate
 from reflexlite.cli import main
-from reflexlite.learner import ConnectivityLearner
+from reflexlite.learning.learner import ConnectivityLearner
 from reflexlite.protocol import ProtocolParams, learning_schedule
 
 pd = pytest.importorskip("pandas")
@@ -292,7 +292,7 @@ API_CASES = [
     ("simulate progress not callable", lambda: simulate(HipModel(), Schedule.constant(0.1), progress=3),
      "progress must be callable"),
     ("ExperimentConfig(method='Euler')",
-     lambda: __import__("reflexlite.experiments").experiments.ExperimentConfig(method="Euler"), "'Euler'"),
+     lambda: __import__("reflexlite.experiments.run").experiments.ExperimentConfig(method="Euler"), "'Euler'"),
     ("units of no channel", lambda: _recording(units={"F_X": "N"}), "'F_X' is not a channel"),
     ("unit not a string", lambda: _recording(units={"s": 1}), "unit of 's'"),
     ("time unit not s", lambda: _recording(units={"time": "ms"}), "time is in seconds"),
@@ -356,7 +356,7 @@ def test_read_only_output_directory_fails_before_the_work():
         home = tmp / "home"
         home.mkdir()
         os.chmod(home, 0o777)
-        script = ("import sys, reflexlite.experiments as e, reflexlite.cli as c\n"
+        script = ("import sys, reflexlite.experiments.run as e, reflexlite.cli as c\n"
                   "e.EXPERIMENTS[1] = lambda **k: sys.exit('the experiment ran')\n"
                   f"sys.exit(c.main(['experiment', '1', '--out', {str(ro / 'x')!r}]))")
         cmd = ["setpriv", "--reuid=nobody", "--regid=nogroup", "--clear-groups", sys.executable, "-c", script]

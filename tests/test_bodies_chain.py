@@ -13,8 +13,8 @@ from scipy.optimize import brentq, root
 
 from reflexlite.bodies import Chain, Joint, Segment, frames, leg_limb
 from reflexlite.bodies.leg import HIP, KNEE
+from reflexlite.expected import bind_laws, linearize
 from reflexlite.muscles import HillParams
-from reflexlite.prediction import bind_laws, linearize
 
 G = 9.81
 LEG = leg_limb()

@@ -9,7 +9,7 @@ from reflexlite.bodies import hip_body
 from reflexlite.body import BodyParams, LegParams, path_length
 from reflexlite.model import HipModel
 from reflexlite.muscles import EccerobotParams, HillParams
-from reflexlite.schedule import ACTUATORS, EXTERNAL_ACTUATORS, LEG_ACTUATORS
+from reflexlite.simulation.schedule import ACTUATORS, EXTERNAL_ACTUATORS, LEG_ACTUATORS
 
 
 def limb_rhs(body, model, side, activation):

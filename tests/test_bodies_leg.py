@@ -5,7 +5,7 @@ import pytest
 
 from reflexlite.bodies import BODIES, PlanarBody, leg_body, leg_limb
 from reflexlite.bodies.leg import EXTERNAL_MUSCLES, LEG_MUSCLES, LEG_STRETCHES
-from reflexlite.prediction import bind_laws, linearize, predict, stretch_response
+from reflexlite.expected import bind_laws, linearize, predict, stretch_response
 
 G = 9.81
 BODY = leg_body()

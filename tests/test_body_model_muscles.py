@@ -8,7 +8,7 @@ from reflexlite.bodies import leg_body
 from reflexlite.model import BodyModel
 from reflexlite.muscles import PhysiologicalParams
 from reflexlite.muscles.physiological import normalized_length
-from reflexlite.schedule import Schedule
+from reflexlite.simulation.schedule import Schedule
 
 
 def test_the_physiological_muscle_is_refused_on_the_leg_unless_fitted_to_its_paths():

@@ -203,6 +203,6 @@ def test_search_finds_myotatic(visit):
 
 def test_api_page_lists_the_connectivity_learner(visit):
     page = visit("api.html").page
-    entry = page.locator('[id="reflexlite.learner.ConnectivityLearner"]')
+    entry = page.locator('[id="reflexlite.learning.learner.ConnectivityLearner"]')
     assert entry.count() == 1
     assert "ConnectivityLearner" in entry.inner_text()

@@ -6,7 +6,7 @@ import pytest
 
 from reflexlite import HipModel
 from reflexlite.channels import ANTAGONIST, HIP, Channels
-from reflexlite.expected import check_connectivity, expected_signs
+from reflexlite.expected.thesis import check_connectivity, expected_signs
 from reflexlite.protocol import reflex_stimulus
 
 

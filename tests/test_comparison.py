@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from reflexlite import HipModel, simulate
-from reflexlite.comparison import compare_rules, delayed, with_sensor_noise
 from reflexlite.experiments import ExperimentConfig
-from reflexlite.io import load_recording
 from reflexlite.protocol import ProtocolParams, learning_schedule
+from reflexlite.recording.files import load_recording
 from reflexlite.studies import run_study
+from reflexlite.studies.rules_compared import compare_rules, delayed, with_sensor_noise
 
 DATA = Path(__file__).parent / "data"
 
@@ -75,9 +75,9 @@ def test_rule_comparison_study_is_cached(tmp_path):
 
 
 def test_first_window_is_the_closed_loops_first(hill):
-    from reflexlite.comparison import first_window, fit_rule
     from reflexlite.experiments import reflex_test
     from reflexlite.protocol import reflex_stimulus
+    from reflexlite.studies.rules_compared import first_window, fit_rule
 
     config = ExperimentConfig()
     model = config.model()

@@ -17,11 +17,11 @@ from hypothesis import strategies as st
 
 from reflexlite import load_recording
 from reflexlite.bodies import leg_body
-from reflexlite.integrators import METHODS
 from reflexlite.model import BodyModel, HipModel
 from reflexlite.muscles import EccerobotParams
-from reflexlite.schedule import Schedule
-from reflexlite.simulate import DEFAULTS, simulate
+from reflexlite.simulation.integrators import METHODS
+from reflexlite.simulation.schedule import Schedule
+from reflexlite.simulation.simulate import DEFAULTS, simulate
 
 # no shrinking: a failing example is printed as drawn (a shrink takes minutes here)
 FAST = (Phase.explicit, Phase.reuse, Phase.generate)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from reflexlite.expected import check_connectivity, expected_signs
+from reflexlite.expected.thesis import check_connectivity, expected_signs
 
 MOTORS = ("M_RQ", "M_RB", "M_LQ", "M_LB")
 SENSORS = ("F_RQ", "F_RB", "F_LQ", "F_LB", "L_RQ", "L_RB", "L_LQ", "L_LB")
@@ -60,7 +60,7 @@ def test_physiological_table_is_the_eccerobot_one():
 def _twitch_changes(params):
     """Per leg motor, each sensor's change over a lone twitch (start to its last sample) and the own force's."""
     from reflexlite import HipModel, simulate
-    from reflexlite.schedule import Schedule
+    from reflexlite.simulation.schedule import Schedule
 
     rows = []
     for motor in MOTORS:

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from reflexlite.bodies import leg_body
-from reflexlite.expected import check_connectivity, expected_signs
-from reflexlite.prediction import predict
+from reflexlite.expected import predict
+from reflexlite.expected.thesis import check_connectivity, expected_signs
 
 
 @pytest.fixture(scope="module")

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from reflexlite.experiments import EXPERIMENT_MUSCLES, ExperimentConfig, experiment_1, experiment_3
+from reflexlite.learning import HebbianRule
 from reflexlite.muscles import PhysiologicalParams
-from reflexlite.rules import HebbianRule
 from reflexlite.studies import loop_growth
 
 

@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from reflexlite.body import BodyParams, LegParams
-from reflexlite.expected import check_connectivity, expected_signs
+from reflexlite.expected.thesis import check_connectivity, expected_signs
 from reflexlite.experiments import (
     ExperimentConfig,
     ReflexTest,
@@ -20,7 +20,7 @@ from reflexlite.experiments import (
 from reflexlite.muscles import EccerobotParams, HillParams
 from reflexlite.protocol import ProtocolParams, reflex_stimulus
 from reflexlite.reflex import ReflexController
-from reflexlite.simulate import simulate
+from reflexlite.simulation.simulate import simulate
 
 #: Shorter learning stages for the property tests: 16 twitches (4 a muscle on average).
 SHORT = ProtocolParams(n_smt=16)

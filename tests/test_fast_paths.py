@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 
 from reflexlite.body import SIDES, moment_arm, path_length
-from reflexlite.integrators import METHODS
-from reflexlite.learner import ConnectivityLearner
+from reflexlite.learning.learner import ConnectivityLearner
 from reflexlite.model import HipModel
 from reflexlite.muscles import EccerobotParams, HillParams
 from reflexlite.muscles.eccerobot import cord_force, spool_acceleration
 from reflexlite.muscles.hill import hill_force
 from reflexlite.protocol import ProtocolParams, learning_schedule
-from reflexlite.schedule import ACTUATORS, LEG_ACTUATORS, Schedule
-from reflexlite.simulate import simulate
+from reflexlite.simulation.integrators import METHODS
+from reflexlite.simulation.schedule import ACTUATORS, LEG_ACTUATORS, Schedule
+from reflexlite.simulation.simulate import simulate
 
 
 def reference_rhs(model, activation):

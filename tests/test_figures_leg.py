@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from reflexlite.bodies import PlanarBody, leg_body, leg_limb
+from reflexlite.expected import predict
 from reflexlite.figures.leg import fig_learned_vs_predicted, fig_leg_body, fig_morphology_change
-from reflexlite.morphology import MorphologyChange
-from reflexlite.prediction import predict
+from reflexlite.studies.morphology import MorphologyChange
 
 
 def test_leg_body_draws_every_muscle_through_its_points():
@@ -57,7 +57,7 @@ def test_stretch_response_draws_the_limbs_own_muscles_and_the_commands():
     from reflexlite.model import BodyModel
     from reflexlite.muscles import HillParams
     from reflexlite.protocol import reflex_stimulus
-    from reflexlite.simulate import simulate
+    from reflexlite.simulation.simulate import simulate
 
     model = BodyModel(leg_body(), HillParams())
     rec = simulate(model, reflex_stimulus("RHF", names=model.names, total=1.0, duration=0.5),

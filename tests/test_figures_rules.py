@@ -5,7 +5,7 @@ import pytest
 from matplotlib.figure import Figure
 
 from reflexlite import figures
-from reflexlite.metrics import LearningCurve
+from reflexlite.expected.scores import LearningCurve
 
 SUMMARY = {"thesis": {"score": 0.75, "selectivity": 0.88}, "differential": {"score": 0.875, "selectivity": 1.0},
            "hebbian": {"score": 1.0, "selectivity": 1.0}}

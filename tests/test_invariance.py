@@ -14,7 +14,7 @@ waits) and the MuJoCo muscle-hip fixtures of ``tests/data``. Properties:
 (b) activation time constants of 5-60 ms: the physiological muscle's
     ``tau_act`` and ``tau_deact``, each anywhere in 5-60 ms, simulated, against
     the physiological table (its inhibitory antagonist-force connections
-    included, :mod:`reflexlite.expected`); on the MuJoCo hip,
+    included, :mod:`reflexlite.expected.thesis`); on the MuJoCo hip,
     ``benchmarks/test_mujoco_muscle_hip.py`` checks it too (needs MuJoCo);
 
 What holds (seeds and rates as drawn below):
@@ -46,13 +46,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from reflexlite import HipModel, simulate
-from reflexlite.comparison import delayed
-from reflexlite.expected import expected_signs
-from reflexlite.io import load_recording
-from reflexlite.learner import RULES, ConnectivityLearner
+from reflexlite.expected.thesis import expected_signs
+from reflexlite.learning.learner import RULES, ConnectivityLearner
 from reflexlite.muscles import EccerobotParams, HillParams, PhysiologicalParams
 from reflexlite.protocol import ProtocolParams, learning_schedule
-from reflexlite.recording import Recording
+from reflexlite.recording.files import load_recording
+from reflexlite.recording.record import Recording
+from reflexlite.studies.rules_compared import delayed
 
 DATA = Path(__file__).parent / "data"
 MUJOCO = ("mujoco_hip_after_seed0.csv", "mujoco_hip_after_seed1.csv", "mujoco_hip_before_seed0.csv")

@@ -1,4 +1,4 @@
-"""Tests of reflexlite.learner: eqs. 6-9 by hand, recovery of a designed
+"""Tests of reflexlite.learning.learner: eqs. 6-9 by hand, recovery of a designed
 connectivity from synthetic twitches, invariances, and the estimator's contract.
 
 The recordings here are synthetic (no simulator): a rest phase of small white
@@ -19,7 +19,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from reflexlite.learner import (
+from reflexlite.learning.learner import (
     ConnectivityLearner,
     NotFittedError,
     adjacency,
@@ -30,7 +30,7 @@ from reflexlite.learner import (
     quantify,
     sensor_derivative,
 )
-from reflexlite.recording import Recording
+from reflexlite.recording.record import Recording
 
 TWITCH = 10  # samples of motor activity per twitch
 PAUSE = 60  # samples of rest after each twitch

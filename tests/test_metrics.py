@@ -1,11 +1,11 @@
-"""reflexlite.metrics: selectivity (ROC AUC) by hand, sign disagreements, errors."""
+"""reflexlite.expected.scores: selectivity (ROC AUC) by hand, sign disagreements, errors."""
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from reflexlite.metrics import selectivity, sign_disagreements
+from reflexlite.expected.scores import selectivity, sign_disagreements
 
 EXPECTED = np.array([[1, 0, -1], [0, 1, 0]])  # 3 connections, 3 unconnected pairs
 

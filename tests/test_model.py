@@ -6,8 +6,8 @@ import numpy as np
 
 from reflexlite import muscles
 from reflexlite.model import HipModel
-from reflexlite.schedule import Schedule
-from reflexlite.simulate import simulate
+from reflexlite.simulation.schedule import Schedule
+from reflexlite.simulation.simulate import simulate
 
 TAU = 0.05  # s
 

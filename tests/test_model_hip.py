@@ -12,7 +12,7 @@ from reflexlite.channels import HIP
 from reflexlite.model import BodyModel, HipModel
 from reflexlite.muscles import EccerobotParams, HillParams
 from reflexlite.protocol import ProtocolParams, learning_schedule
-from reflexlite.simulate import simulate
+from reflexlite.simulation.simulate import simulate
 
 BODIES = {
     "default": BodyParams(),

@@ -6,7 +6,9 @@ import pytest
 from reflexlite.bodies import PELVIS, MusclePath, PlanarBody, leg_body, leg_limb
 from reflexlite.bodies.leg import LEG_PATHS
 from reflexlite.model import BodyModel
-from reflexlite.morphology import (
+from reflexlite.muscles import HillParams
+from reflexlite.simulation.schedule import Schedule
+from reflexlite.studies.morphology import (
     cycled_schedule,
     join_runs,
     morphology_change,
@@ -14,8 +16,6 @@ from reflexlite.morphology import (
     twitch_order,
     window_start,
 )
-from reflexlite.muscles import HillParams
-from reflexlite.schedule import Schedule
 
 #: The rectus femoris's origin moved from in front of the hip to behind it: a hip extensor now.
 RF_BEHIND = dict(LEG_PATHS, RF=MusclePath(((PELVIS, (-0.05, 0.05)), ("thigh", (0.05, 0.38)),
@@ -63,7 +63,7 @@ def test_joined_runs_continue_the_state_and_equal_one_run_without_a_change():
     second = Schedule.constant(10.0, {"RHF": 0.0}, model.names.actuators).then(
         Schedule.constant(0.5, {"RKE": 2.0}, model.names.actuators)).then(
         Schedule.constant(9.5, {}, model.names.actuators))
-    from reflexlite.simulate import simulate
+    from reflexlite.simulation.simulate import simulate
 
     joined = join_runs(model, model, first, second)
     whole = simulate(model, first.then(second))

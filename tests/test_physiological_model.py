@@ -21,7 +21,7 @@ from reflexlite.muscles.physiological import (
     passive_energy,
     passive_force_length,
 )
-from reflexlite.schedule import ACTUATORS, Schedule
+from reflexlite.simulation.schedule import ACTUATORS, Schedule
 
 P = PhysiologicalParams()
 TWITCHES = Schedule.from_segments(

@@ -7,9 +7,9 @@ from hypothesis import strategies as st
 
 from reflexlite.bodies import PELVIS, Joint, MusclePath, PlanarBody, Segment, hip_body, leg_body, leg_limb
 from reflexlite.bodies.leg import LEG_PATHS
-from reflexlite.expected import expected_signs
+from reflexlite.expected import bind_laws, learner_window, linearize, predict, pulse_response
+from reflexlite.expected.thesis import expected_signs
 from reflexlite.model import MOTOR_NAMES, SENSOR_NAMES
-from reflexlite.prediction import bind_laws, learner_window, linearize, predict, pulse_response
 
 G = 9.81
 

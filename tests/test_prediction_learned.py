@@ -8,8 +8,8 @@ muscles: any mix of one- and two-joint muscles), its hip damping drawn from
 damping in :mod:`reflexlite.bodies.leg`), and a seed. It is simulated with
 the Hill muscle through the protocol's noise phase and two cycles of
 twitches (every muscle twitched twice, 20 s apart, in a seeded random
-order: :func:`reflexlite.morphology.cycled_schedule`), learned with the
-thesis rule and compared with :func:`reflexlite.prediction.predict` outside
+order: :func:`reflexlite.studies.morphology.cycled_schedule`), learned with the
+thesis rule and compared with :func:`reflexlite.expected.predict` outside
 its "either" entries, at the window each entry was read over (eq. 7's best
 lag, ``predict(..., lag=learner.best_lag_)``): the twitch through the
 muscle laws (``amplitude=2``) and the linear 1 N pulse.
@@ -21,7 +21,7 @@ does not shrink (each step is a simulation), so CI runs the same 8 examples
 (an earlier strategy), 2 of 8 examples had one entry at about 0.11 of the
 largest response where the linear table had the other sign and the twitch
 prediction was right: where a response nearly cancels, the Hill muscle's
-force profile decides (:mod:`reflexlite.prediction.twitch`).
+force profile decides (:mod:`reflexlite.expected.twitch`).
 """
 
 from dataclasses import replace
@@ -32,12 +32,12 @@ from hypothesis import strategies as st
 from test_prediction import random_leg as prediction_random_leg
 
 from reflexlite.bodies import Chain, PlanarBody, leg_limb
-from reflexlite.learner import ConnectivityLearner
+from reflexlite.expected import predict
+from reflexlite.learning.learner import ConnectivityLearner
 from reflexlite.model import BodyModel
-from reflexlite.morphology import cycled_schedule, length_disagreements
 from reflexlite.muscles import HillParams
-from reflexlite.prediction import predict
-from reflexlite.simulate import simulate
+from reflexlite.simulation.simulate import simulate
+from reflexlite.studies.morphology import cycled_schedule, length_disagreements
 
 
 @st.composite

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from reflexlite import HipModel, Recording, Schedule, load_recording, simulate
-from reflexlite._progress import SimulationProgress
-from reflexlite.learner import ConnectivityLearner
+from reflexlite.cli._progress import SimulationProgress
+from reflexlite.learning.learner import ConnectivityLearner
 from reflexlite.protocol import ProtocolParams, learning_schedule
-from reflexlite.simulate import reporting_progress
+from reflexlite.simulation.simulate import reporting_progress
 
 pd = pytest.importorskip("pandas")
 
@@ -117,7 +117,7 @@ def test_to_dataframe_columns_units_and_metadata(rec):
     assert list(df.columns) == ["time", *rec.motor_names, *rec.sensor_names]
     np.testing.assert_array_equal(df["F_RB"].to_numpy(), rec.channel("F_RB"))
     assert df.attrs["units"]["time"] == "s" and df.attrs["units"]["F_RQ"] == "N"
-    assert df.attrs["units"]["L_RQ"] == "m" and df.attrs["metadata"]["generator"] == "reflexlite.simulate"
+    assert df.attrs["units"]["L_RQ"] == "m" and df.attrs["metadata"]["generator"] == "reflexlite.simulation.simulate"
     first = float(rec.motor[0, 0])
     df.iloc[0, 1] = 99.0  # a copy: the recording is not changed
     assert rec.motor[0, 0] == first != 99.0

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from reflexlite.protocol import ProtocolParams, learning_schedule, reflex_stimulus
-from reflexlite.schedule import ACTUATORS, EXTERNAL_ACTUATORS, LEG_ACTUATORS
+from reflexlite.simulation.schedule import ACTUATORS, EXTERNAL_ACTUATORS, LEG_ACTUATORS
 
 LEG = [ACTUATORS.index(m) for m in LEG_ACTUATORS]
 EXT = [ACTUATORS.index(m) for m in EXTERNAL_ACTUATORS]

@@ -1,4 +1,4 @@
-"""Tests of reflexlite.recording: validation, the NPZ/CSV formats, atomic saves."""
+"""Tests of reflexlite.recording.record: validation, the NPZ/CSV formats, atomic saves."""
 
 from __future__ import annotations
 
@@ -14,8 +14,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from reflexlite.io import load_recording
-from reflexlite.recording import Recording
+from reflexlite.recording.files import load_recording
+from reflexlite.recording.record import Recording
 
 # Floats that are easy to get wrong when writing text.
 AWKWARD = [1e-300, -0.0, 1 / 3, 1.7976931348623157e308, -2.5e17, 5e-324, 0.1, 123456789.123456789]
@@ -740,7 +740,7 @@ def test_plot_unknown_channel():
     ],
 )
 def test_csv_fast_and_strict_readers_agree(tmp_path, text):
-    from reflexlite.io import csv as rio
+    from reflexlite.recording import csv as rio
 
     path = tmp_path / "r.csv"
     path.write_bytes(text.encode("utf-8"))
@@ -753,7 +753,7 @@ def test_csv_fast_and_strict_readers_agree(tmp_path, text):
 
 
 def test_csv_fast_reader_takes_a_saved_recording_bit_for_bit(tmp_path):
-    from reflexlite.io import csv as rio
+    from reflexlite.recording import csv as rio
 
     rng = np.random.default_rng(3)
     n = 500
@@ -769,7 +769,7 @@ def test_csv_fast_reader_takes_a_saved_recording_bit_for_bit(tmp_path):
 @pytest.mark.parametrize("body", ["0,1,2\n\n0.1,1,2\n", "0,1,2\n0.1,nan,2\n", "0,1,2\n0.1,1\n", "0,1,2\n0,1,2\n",
                                   '0,1,2\n0.1,"1",2\n'])
 def test_csv_fast_reader_defers_every_doubt_to_the_strict_one(tmp_path, body):
-    from reflexlite.io import csv as rio
+    from reflexlite.recording import csv as rio
 
     path = tmp_path / "r.csv"
     path.write_text("time,M_RQ,F_RQ\n" + body)

@@ -16,8 +16,8 @@ import pytest
 from reflexlite import Recording, load_recording
 from reflexlite._atomic import OutputError, write_text_atomic
 from reflexlite.cli import EXIT_CODES, build_parser, main
-from reflexlite.learner import ConnectivityLearner
-from reflexlite.outputs import verify_output
+from reflexlite.experiments.outputs import verify_output
+from reflexlite.learning.learner import ConnectivityLearner
 
 
 @pytest.fixture

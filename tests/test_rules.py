@@ -18,13 +18,13 @@ import numpy as np
 import pytest
 
 from reflexlite import HipModel, simulate
-from reflexlite.expected import expected_signs
-from reflexlite.io import load_recording
-from reflexlite.learner import RULES, ConnectivityLearner, ThesisRule
-from reflexlite.metrics import learning_curve, selectivity
+from reflexlite.expected.scores import learning_curve, selectivity
+from reflexlite.expected.thesis import expected_signs
+from reflexlite.learning import DifferentialRule, HebbianRule, differential_hebbian, hebbian_weights
+from reflexlite.learning.learner import RULES, ConnectivityLearner, ThesisRule
 from reflexlite.muscles import EccerobotParams
 from reflexlite.protocol import learning_schedule
-from reflexlite.rules import DifferentialRule, HebbianRule, differential_hebbian, hebbian_weights
+from reflexlite.recording.files import load_recording
 
 DATA = Path(__file__).parent / "data"
 FIXTURES = ("mujoco_hip_after_seed0.csv", "mujoco_hip_after_seed1.csv", "mujoco_hip_before_seed0.csv")

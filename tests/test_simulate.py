@@ -8,8 +8,8 @@ from reflexlite.body import BodyParams, LegParams, moment_arm, path_length
 from reflexlite.model import MOTOR_NAMES, SENSOR_NAMES, HipModel
 from reflexlite.muscles import EccerobotParams, HillParams
 from reflexlite.muscles.hill import hill_force
-from reflexlite.schedule import ACTUATORS, Schedule
-from reflexlite.simulate import simulate
+from reflexlite.simulation.schedule import ACTUATORS, Schedule
+from reflexlite.simulation.simulate import simulate
 
 TWITCHES = Schedule.from_segments(
     [(1.0, {}), (0.5, {"RQ": 2.0}), (6.0, {}), (0.5, {"LB": 2.0}), (6.0, {}), (0.5, {"RB": 2.0}), (4.0, {})]
@@ -234,7 +234,7 @@ def test_closed_loop_does_not_restart_a_quiet_limb(monkeypatch):
     # the right leg's command changes at every sample, the left leg's never: limb by limb,
     # the left leg is integrated ahead in a few runs instead of once per segment, and the
     # result is the joint integration's within the solver's tolerance
-    from reflexlite.integrators import METHODS
+    from reflexlite.simulation.integrators import METHODS
 
     calls = []
     integrate = METHODS["odeint"]
@@ -260,7 +260,7 @@ def test_closed_loop_does_not_restart_a_quiet_limb(monkeypatch):
 def test_a_reused_derivative_buffer_changes_no_bit(muscle, monkeypatch):
     # odeint copies f's result at once, so a limb without muscle states may hand back one
     # buffer (faster); the samples are the bits of a new list per call
-    from reflexlite.integrators import METHODS
+    from reflexlite.simulation.integrators import METHODS
 
     model = HipModel(muscle=HillParams() if muscle == "hill" else EccerobotParams())
     a = np.array([1.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0])

@@ -19,19 +19,19 @@
 - :mod:`~reflexlite.bodies.hip` -- the thesis's hip (one segment per leg);
 - :mod:`~reflexlite.bodies.leg` -- the six-muscle leg (thigh, shank, hip, knee).
 
-:mod:`reflexlite.prediction` predicts, from a body, the signs the learner
+:mod:`reflexlite.expected` predicts, from a body, the signs the learner
 will find.
 
 Wiring a body into the model and the simulator (issue 13, phase 2)
 ------------------------------------------------------------------
 Nothing here is used by :class:`~reflexlite.model.HipModel` or
-:func:`~reflexlite.simulate` yet. The plan:
+:func:`~reflexlite.simulation.simulate` yet. The plan:
 
 *Model.* A ``BodyModel(body, muscle, external)`` (a :class:`PlanarBody`
 and two muscle records) replaces the per-leg assembly of
 :meth:`HipModel.rhs`. Per limb it binds every law with
 ``params.bind(limb.hanging_lengths(gravity)[m])`` (exactly
-:func:`reflexlite.prediction.bound_laws`) at offsets local to the limb,
+:func:`reflexlite.expected.bound_laws`) at offsets local to the limb,
 whose state is ``[q_1..q_n, dq_1..dq_n, muscle states in limb.all_names
 order]``, and builds :meth:`Limb.rhs` with the laws' kernels (the kernel
 protocol of :mod:`reflexlite.model` unchanged). The global state keeps
@@ -48,11 +48,11 @@ hip's sensors use :func:`reflexlite.body.path_law`, the function the
 chain's pelvis-to-thigh paths call, so with the hip integrated as one state
 every recording stays bit-identical. Keep :meth:`HipModel.equilibrium`'s
 Brent root for one-joint limbs (the rest state, bit for bit); chains use
-:func:`reflexlite.prediction.rest_posture`. Energy:
+:func:`reflexlite.expected.rest_posture`. Energy:
 :meth:`Chain.kinetic_energy` + :meth:`Chain.potential_energy` + the laws'
 ``elastic_energy``.
 
-*Simulator.* :func:`~reflexlite.simulate` gains ``limbs="joint" |
+*Simulator.* :func:`~reflexlite.simulation.simulate` gains ``limbs="joint" |
 "separate"``. Separate: each limb gets its own segment boundaries (the
 schedule's breaks where one of *its* actuators changes) and is integrated
 alone on its slice of the state, so a quiet leg runs through the other leg's
@@ -66,28 +66,28 @@ actuators, whose stiff drive trains LSODA's Jacobians couple across the
 legs when they share a state: separate 0.31x, joint 0.95x. Default:
 separate for chains of more than one joint, joint for the hip (bit-identical
 to today; re-measure separate on it: the issue 12 note in
-:mod:`reflexlite.integrators.odeint` found it slower there).
+:mod:`reflexlite.simulation.integrators.odeint` found it slower there).
 
 *Channels.* Motor, sensor and actuator names come from the model:
 ``body.leg_actuators()`` (motors ``M_X``, sensors ``F_X`` then ``L_X``),
 ``body.external_actuators()``, ``body.actuators()`` (the schedule's
-columns). For the hip these are :data:`reflexlite.schedule.ACTUATORS`,
+columns). For the hip these are :data:`reflexlite.simulation.schedule.ACTUATORS`,
 :data:`reflexlite.model.MOTOR_NAMES` and :data:`~reflexlite.model.SENSOR_NAMES`
 (tested), which stay as the hip's defaults; code that uses them asks the
 model instead. Split a name with :meth:`PlanarBody.split` (a look-up, not
 slicing).
 
-*Schedule and protocol.* :class:`~reflexlite.schedule.Schedule` takes its
+*Schedule and protocol.* :class:`~reflexlite.simulation.schedule.Schedule` takes its
 actuator names (default the hip's); :func:`~reflexlite.protocol.learning_schedule`
 takes the body's leg and external actuators and draws from them as today,
 so the hip's draws do not change (``benchmarks/leg_protocol.py`` is the
 prototype). Perturbations draw among the body's externals (eight on the leg).
 
-*Expected connectivity.* :func:`~reflexlite.expected.check_connectivity`
-compares against :func:`reflexlite.prediction.predict` for the run's body and
+*Expected connectivity.* :func:`~reflexlite.expected.thesis.check_connectivity`
+compares against :func:`reflexlite.expected.predict` for the run's body and
 muscle model, counting outside the "either" entries
-(:meth:`~reflexlite.prediction.Prediction.compare`); for the hip the
-prediction is :func:`~reflexlite.expected.expected_signs` (tested for Hill
+(:meth:`~reflexlite.expected.Prediction.compare`); for the hip the
+prediction is :func:`~reflexlite.expected.thesis.expected_signs` (tested for Hill
 and ECCEROBOT, linear and simulated twitch). ``connectivity.json`` stores
 the prediction's ``signs``, ``either``, ``response``, ``short_pulse`` and
 ``settings`` with the comparison, and the comparison at the learner's own
@@ -99,7 +99,7 @@ the learner read on the swing back.
 B, as :func:`~reflexlite.protocol.reflex_stimulus` hard-codes today); on the
 leg every muscle has two (:data:`~reflexlite.bodies.leg.LEG_STRETCHES`):
 choose the one with the largest stretch of it
-(:func:`reflexlite.prediction.stretch_response`). The controller returns one
+(:func:`reflexlite.expected.stretch_response`). The controller returns one
 command per leg actuator.
 
 *CLI, sweeps, book.* ``--body {hip,leg}`` selects :data:`BODIES`;

@@ -14,7 +14,7 @@ sensors); ``externals`` stand for the environment (stimuli, perturbations,
 the reflex test's stretch). ``stretches`` says, as data, which of the limb's
 muscles each external muscle lengthens when it pulls (the reflex test
 stretches a muscle with one of its externals);
-:func:`reflexlite.prediction.stretch_response` computes it from the body.
+:func:`reflexlite.expected.stretch_response` computes it from the body.
 """
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ channels: the hip's Quadriceps of the right leg is ``"RQ"`` (channels
 ``M_RQ``, ``F_RQ``, ``L_RQ``), the leg's right hamstrings ``"RHAM"``.
 :meth:`PlanarBody.leg_actuators` and :meth:`PlanarBody.external_actuators`
 list them in the thesis's order (all limbs' muscles, then all externals),
-which is :data:`reflexlite.schedule.ACTUATORS` for the thesis's hip.
+which is :data:`reflexlite.simulation.schedule.ACTUATORS` for the thesis's hip.
 """
 
 from __future__ import annotations
@@ -162,7 +162,7 @@ class PlanarBody:  # dataclass fields: numpydoc ignore=PR02
         with) is its one entry in the limb's ``stretches`` or, where several
         externals stretch it (every muscle of the six-muscle leg has two),
         the one that lengthens it most over a 0.5 s, 1 N pulse from rest
-        (:func:`reflexlite.prediction.stretch_response`, relaxed Hill
+        (:func:`reflexlite.expected.stretch_response`, relaxed Hill
         muscles); a muscle no ``stretches`` entry names gets the external
         that lengthens it most. For :func:`~reflexlite.bodies.hip.hip_body`
         this is :data:`reflexlite.channels.HIP` itself (any body whose
@@ -259,7 +259,7 @@ def _channels(body):
                 raise ValueError(f"limb {side!r} has no external muscle to stretch {m!r} with")
             if len(candidates) > 1:
                 if stretch is None:
-                    from ..prediction import stretch_response  # the prediction imports the bodies
+                    from ..expected import stretch_response
 
                     stretch = stretch_response(body)
                 candidates = [max(candidates, key=lambda e: stretch[side][e][m])]

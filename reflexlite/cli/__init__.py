@@ -19,8 +19,8 @@
 reflex test's traces) and, unless ``--no-figures``, figures in each
 ``--format`` (PNG by default); it prints
 the labelled A and Q matrices. ``learn`` fits the learner to any recording
-in the CSV/NPZ format of :mod:`reflexlite.recording` with a learning rule
-of :data:`reflexlite.learner.RULES`, and warns when the thesis and the
+in the CSV/NPZ format of :mod:`reflexlite.recording.record` with a learning rule
+of :data:`reflexlite.learning.learner.RULES`, and warns when the thesis and the
 differential rules disagree in sign on a connection. ``sweep`` runs
 Experiment 2 over a grid of parameters and seeds (see :mod:`reflexlite.sweep`).
 ``animate`` draws a recording's body in motion (see
@@ -33,7 +33,7 @@ bug: one line, ``REFLEXLITE_TRACEBACK=1`` shows the traceback); 130
 interrupted (Ctrl-C). Every file is written atomically (complete or absent;
 see :mod:`reflexlite._atomic` for symbolic links, modes and what is refused),
 never over an input of the same command, and an experiment's output
-directory all or nothing (:mod:`reflexlite.outputs`).
+directory all or nothing (:mod:`reflexlite.experiments.outputs`).
 """
 
 from __future__ import annotations

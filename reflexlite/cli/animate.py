@@ -37,8 +37,8 @@ def _add_animate_parser(sub):
 def _run_animate(args, out):
     from ..figures.animation import animate
     from ..figures.player import check_target as check_animation
-    from ..io import load_recording
-    from ..learner import ConnectivityLearner
+    from ..learning.learner import ConnectivityLearner
+    from ..recording.files import load_recording
 
     if not args.recording.exists():
         raise ValueError(f"recording {str(args.recording)!r} does not exist")

@@ -41,7 +41,7 @@ def _add_experiment_parser(sub):
 
 def _add_model_options(exp):
     from ..bodies import BODIES
-    from ..learner import RULES
+    from ..learning.learner import RULES
     from ..muscles import MUSCLE_MODELS
 
     exp.add_argument("--muscle", choices=tuple(MUSCLE_MODELS), default=None,
@@ -84,7 +84,7 @@ def _experiment_options(args):
 def _with_provenance(recording, result):
     from dataclasses import replace
 
-    from ..outputs import jsonable
+    from ..experiments.outputs import jsonable
 
     meta = {**recording.metadata, "experiment": result.name, "seed": result.seed,
             "parameters": jsonable(result.config)}
@@ -92,10 +92,10 @@ def _with_provenance(recording, result):
 
 
 def _run_experiment(args, out):
-    from .._progress import SimulationProgress
-    from ..experiments import EXPERIMENTS
-    from ..outputs import OutputSet, jsonable
-    from ..simulate import reporting_progress
+    from ..experiments.outputs import OutputSet, jsonable
+    from ..experiments.run import EXPERIMENTS
+    from ..simulation.simulate import reporting_progress
+    from ._progress import SimulationProgress
 
     if args.p is not None and args.number != 2:
         raise ValueError(f"--p applies to experiment 2 only (got experiment {args.number})")

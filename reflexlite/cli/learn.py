@@ -21,7 +21,7 @@ from ._args import (
 
 
 def _add_learn_parser(sub):
-    from ..learner import RULES
+    from ..learning.learner import RULES
 
     defaults = ", ".join(f"{name} {rule.default_threshold:g}" for name, rule in RULES.items())
     lags = ", ".join(f"{name} {rule.default_max_lag}" for name, rule in RULES.items() if rule.uses_lag)
@@ -76,8 +76,8 @@ def _prepared_recording(args):
 
     import numpy as np
 
-    from .._fit_checks import time_unit_problem
-    from ..io import load_recording
+    from ..learning._checks import time_unit_problem
+    from ..recording.files import load_recording
 
     recording = load_recording(args.recording)
     if args.motors is not None or args.sensors is not None:
@@ -105,8 +105,8 @@ def _prepared_recording(args):
 
 def _fit_error(exc, args):
     """A fit error as a message that names the file (and, for a bad sample, its line)."""
-    from .._fit_checks import SampleError
-    from ..io import first_data_line
+    from ..learning._checks import SampleError
+    from ..recording.files import first_data_line
 
     where = _where(args.recording)
     if isinstance(exc, SampleError):
@@ -120,9 +120,9 @@ def _fit_error(exc, args):
 def _run_learn(args, out):
     import warnings
 
-    from ..learner import ConnectivityLearner
-    from ..metrics import sign_disagreements
-    from ..rules import HebbianRule
+    from ..expected.scores import sign_disagreements
+    from ..learning import HebbianRule
+    from ..learning.learner import ConnectivityLearner
 
     if not args.recording.exists():
         raise ValueError(f"recording {str(args.recording)!r} does not exist")

@@ -30,7 +30,7 @@ Exit status: 0 all runs fine, 1 some runs recorded errors, 2 bad input, 130 Ctrl
 
 
 def _add_sweep_parser(sub):
-    from .. import sweep as sw  # the axes come from the experiment's records
+    from .. import sweep as sw
 
     sweep = sub.add_parser(
         "sweep", help="sweep Experiment 2 over p, seeds and other parameters (resumable)",

@@ -14,7 +14,7 @@ class ConnectivitySoFar:
     """The learner's Q refitted on the recording up to each frame (cached by sample count)."""
 
     def __init__(self, rec, learner, rest_until, sensors):
-        from ..learner import ConnectivityLearner
+        from ..learning.learner import ConnectivityLearner
 
         if not isinstance(learner, ConnectivityLearner):
             raise ValueError(f"learner must be a ConnectivityLearner, got {type(learner).__name__}")  # noqa: TRY004
@@ -36,7 +36,7 @@ class ConnectivitySoFar:
     def at(self, n):
         """Q fitted on the first ``n`` samples (zeros while no fit is possible)."""
         if n not in self._cache:
-            from ..learner import ConnectivityLearner
+            from ..learning.learner import ConnectivityLearner
 
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", RuntimeWarning)  # motors not yet twitched

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _validate as check
-from ..recording import Recording
+from ..recording.record import Recording
 from ._animation_column import Column, sample_index
 from ._common import subscript
 from ._connectivity_so_far import ConnectivitySoFar

@@ -74,7 +74,7 @@ def fig_learned_vs_predicted(learner, prediction, fig=None, *, side="R"):
     learner : ConnectivityLearner
         Fitted on a recording of the prediction's body.
     prediction : Prediction
-        ``reflexlite.prediction.predict`` (``?``: "either").
+        ``reflexlite.expected.predict`` (``?``: "either").
     fig : Figure, optional
     side : str
         The limb shown.
@@ -110,7 +110,7 @@ def fig_morphology_change(result, fig=None):
     Parameters
     ----------
     result : MorphologyChange
-        :func:`reflexlite.morphology.morphology_change`.
+        :func:`reflexlite.studies.morphology.morphology_change`.
     fig : Figure, optional
 
     Returns

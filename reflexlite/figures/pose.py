@@ -102,7 +102,7 @@ class HipLayout:
         ----------
         metadata : dict
             A recording's metadata, with the model's parameters under
-            ``metadata["model"]["body"]`` (as :func:`reflexlite.simulate` writes).
+            ``metadata["model"]["body"]`` (as :func:`reflexlite.simulation.simulate` writes).
 
         Returns
         -------
@@ -152,7 +152,7 @@ class HipLayout:
         -------
         tuple of str
             ``("q_R",)`` or ``("q_L",)``: the hip angle, as
-            :func:`reflexlite.simulate` records it.
+            :func:`reflexlite.simulation.simulate` records it.
 
         Raises
         ------

@@ -17,7 +17,7 @@ def fig_rule_comparison(rows, fig=None, *, rules=("thesis", "differential", "heb
     ----------
     rows : sequence of (str, dict)
         ``(label, {rule: summary})`` with summaries as in
-        :func:`reflexlite.comparison.summarize` (``score``,
+        :func:`reflexlite.studies.rules_compared.summarize` (``score``,
         ``selectivity``); a rule missing from a row (a condition the body
         was not run under) is drawn blank.
     fig : Figure, optional
@@ -57,7 +57,7 @@ def fig_learning_curves(curves, fig=None):
     Parameters
     ----------
     curves : dict
-        Label -> :class:`reflexlite.metrics.LearningCurve`.
+        Label -> :class:`reflexlite.expected.scores.LearningCurve`.
     fig : Figure, optional
 
     Returns

@@ -8,7 +8,7 @@ knows the layout of the ODE state, builds the right-hand side for a fixed set
 of activations, for the whole body or limb by limb, and turns states into
 sensor channels. :class:`HipModel` is the thesis's two-leg hip, built from a
 :class:`~reflexlite.body.BodyParams` as it always was. Simulating is a
-separate function, :func:`reflexlite.simulate`; the integrators see only a
+separate function, :func:`reflexlite.simulation.simulate`; the integrators see only a
 right-hand side ``f(t, y)``, never the model. The package holds one class a
 module: ``body_model`` (:class:`BodyModel`, with its sensors, static torques
 and equilibria in ``_readouts``) and ``hip_model`` (:class:`HipModel`,

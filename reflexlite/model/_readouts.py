@@ -5,7 +5,7 @@ module within its size).
 
 One-joint limbs (the hip) in the hip model's own arithmetic; longer chains
 through :meth:`~reflexlite.bodies.chain.Chain.static_torques` and
-:func:`reflexlite.prediction.rest_posture`.
+:func:`reflexlite.expected.rest_posture`.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
-from ..prediction.linear import rest_posture
+from ..expected.linear import rest_posture
 
 
 def channels(model, states, activation):

@@ -226,7 +226,7 @@ class BodyModel:
         Parameters
         ----------
         activation : array_like, shape (len(names.actuators),)
-            Activations in ``names.actuators`` order (:data:`~reflexlite.schedule.ACTUATORS` for the hip).
+            Activations in ``names.actuators`` order (the schedule's).
 
         Returns
         -------
@@ -357,7 +357,7 @@ class BodyModel:
         One-joint limbs (the hip): Brent's method on ``static_torque(side, q)
         = 0`` on ``[-bracket, bracket]`` rad. Longer chains: Newton's method
         from the hanging posture
-        (:func:`reflexlite.prediction.rest_posture`). Muscle states as in
+        (:func:`reflexlite.expected.rest_posture`). Muscle states as in
         :meth:`static_torque`.
 
         Parameters

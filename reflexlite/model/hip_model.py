@@ -24,7 +24,7 @@ class HipModel(BodyModel):
     record. Its right-hand side is, operation for operation, the hip model's
     before the bodies were general, so ``simulate(..., limbs="joint")``
     gives the old samples bit for bit; the default, limb by limb, differs
-    from them by the solver's tolerance only (:mod:`reflexlite.simulate`
+    from them by the solver's tolerance only (:mod:`reflexlite.simulation.simulate`
     states the measured differences) and learns the same signs.
 
     Parameters

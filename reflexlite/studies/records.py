@@ -17,11 +17,11 @@ from dataclasses import replace
 import numpy as np
 
 from ..channels import HIP
-from ..expected import check_connectivity
-from ..experiments import learning_stage, run_experiment
+from ..expected.thesis import check_connectivity
+from ..experiments.reflex_test import reflex_test
+from ..experiments.run import learning_stage, run_experiment
 from ..protocol import reflex_stimulus
-from ..reflex_tests import reflex_test
-from ..simulate import simulate
+from ..simulation.simulate import simulate
 
 
 def twitch_response(recording, twitches, muscle, *, force_window=4.0, length_window=1.0, names=HIP):
@@ -169,7 +169,7 @@ def gain_scan(config, seed, *, gains, muscle="RQ", n_commands=8):
 
 
 def rule_comparison(config, seed, *, delays=(), noise=()):
-    """One learning stage and every rule fitted to it (:func:`~reflexlite.comparison.compare_rules`).
+    """One learning stage and every rule fitted to it (:func:`.rules_compared.compare_rules`).
 
     Each rule with its defaults (``config``'s rule, threshold and lag are
     not used); scored against ``config.muscle``'s expected table, as
@@ -192,7 +192,7 @@ def rule_comparison(config, seed, *, delays=(), noise=()):
     dict
         ``seed`` and ``conditions``: ``{condition: {rule: scores}}``.
     """
-    from ..comparison import compare_rules
+    from .rules_compared import compare_rules
 
     _, plan, recording = learning_stage(config, seed)
     return {"seed": int(seed),
@@ -203,9 +203,9 @@ def rule_comparison(config, seed, *, delays=(), noise=()):
 def first_reflexes(config, seed, *, muscles=HIP.leg, matched=()):
     """One learning stage, every rule fitted to it, and each rule's first reflex command per stretched muscle.
 
-    The first window is gain-free in sign (:func:`reflexlite.comparison.first_window`),
+    The first window is gain-free in sign (:func:`reflexlite.studies.rules_compared.first_window`),
     so rules whose ``Q`` are on different scales compare there. For the
-    muscles in ``matched`` the whole reflex test (:func:`~reflexlite.experiments.reflex_test`)
+    muscles in ``matched`` the whole reflex test (:func:`~reflexlite.experiments.run.reflex_test`)
     is run as well, with each rule's gain set so that its first command
     equals the thesis rule's.
 
@@ -230,8 +230,8 @@ def first_reflexes(config, seed, *, muscles=HIP.leg, matched=()):
         leaves the noise bands. For a ``matched`` muscle also ``gain`` and
         ``test`` (:meth:`ReflexTest.to_dict` at that gain).
     """
-    from ..comparison import first_window, fit_rule
-    from ..learner import RULES
+    from ..learning.learner import RULES
+    from .rules_compared import first_window, fit_rule
 
     model, plan, recording = learning_stage(config, seed)
     stretches = {m: simulate(model, reflex_stimulus(m, amplitude=config.reflex_amplitude),

@@ -16,7 +16,7 @@ import warnings
 
 from .. import __version__
 from .. import _validate as check
-from ..experiment_config import ExperimentConfig
+from ..experiments.config import ExperimentConfig
 from ..sweep.engines import available_cores, run_all
 from ..sweep.grid import code_fingerprint
 from ..sweep.store import JsonStore

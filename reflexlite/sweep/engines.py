@@ -21,7 +21,7 @@ import warnings
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 from .. import __version__
-from ..experiments import run_experiment
+from ..experiments.run import run_experiment
 from .grid import EXPERIMENT, SCHEMA, code_fingerprint, run_key
 from .parameters import experiment_config
 from .results import COUNTS
@@ -31,7 +31,7 @@ CONNECT_TIMEOUT = 10
 
 
 def _run_one(params, seed):
-    """Run one learning stage and return its :class:`~reflexlite.expected.ConnectivityCheck`."""
+    """Run one learning stage and return its :class:`~reflexlite.expected.thesis.ConnectivityCheck`."""
     result = run_experiment(experiment_config(params), seed, name=EXPERIMENT, reflex=False)
     return result.check
 

@@ -1,6 +1,6 @@
 """Sweep axes: the scalar fields of the experiment's parameter records.
 
-Every field of :class:`~reflexlite.experiments.ExperimentConfig` and of its
+Every field of :class:`~reflexlite.experiments.run.ExperimentConfig` and of its
 ``protocol``, :class:`~reflexlite.protocol.ProtocolParams`, whose type is a
 number, a string or a bool (optionally ``None``) is an axis, named as the
 field (:data:`ALIASES` lists the two short spellings, ``p`` and
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..experiment_config import ExperimentConfig
+from ..experiments.config import ExperimentConfig
 from ..protocol import ProtocolParams
 
 #: Axis names that differ from their field's name: field -> axis (the command line's spelling).

@@ -1,0 +1,36 @@
+"""Experiments 1, 2 and 3 of the thesis, end to end.
+
+- :mod:`~reflexlite.experiments.config` -- :class:`ExperimentConfig`, every setting but the seed;
+- :mod:`~reflexlite.experiments.run` -- :func:`run_experiment` and :func:`experiment_1` to ``_3``;
+- :mod:`~reflexlite.experiments.reflex_test` -- the reflex test (:class:`ReflexTest`);
+- :mod:`~reflexlite.experiments.outputs` -- an experiment's output directory, all or nothing.
+"""
+
+from .config import ExperimentConfig
+from .reflex_test import ReflexTest, reflex_test
+from .run import (
+    EXPERIMENT_MUSCLES,
+    EXPERIMENTS,
+    TWITCHES_PER_MUSCLE,
+    ExperimentResult,
+    experiment_1,
+    experiment_2,
+    experiment_3,
+    learning_stage,
+    run_experiment,
+)
+
+__all__ = [
+    "EXPERIMENTS",
+    "EXPERIMENT_MUSCLES",
+    "TWITCHES_PER_MUSCLE",
+    "ExperimentConfig",
+    "ExperimentResult",
+    "ReflexTest",
+    "experiment_1",
+    "experiment_2",
+    "experiment_3",
+    "learning_stage",
+    "reflex_test",
+    "run_experiment",
+]

@@ -1,0 +1,274 @@
+"""The configuration of an experiment: every setting it depends on besides its seed.
+
+:class:`ExperimentConfig` is a frozen record that checks its values on
+construction and builds what a run needs from them: the body, the model,
+the learner, the body's predicted table. :mod:`reflexlite.experiments.run` runs
+it (:func:`~reflexlite.experiments.run.run_experiment`, which imports it: the
+record's public home stays ``reflexlite.experiments.run``). A sweep's axes are its
+scalar fields but the reflex test's (:mod:`reflexlite.sweep.parameters`); an
+axis's ``--help`` line is the first sentence of the field's entry below.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from .. import _validate as check
+from ..bodies import BODIES, PlanarBody
+from ..body import BodyParams
+from ..channels import HIP
+from ..learning.learner import RULES, ConnectivityLearner, seeded_rule
+from ..model import BodyModel, HipModel
+from ..muscles import MUSCLE_MODELS, muscle_params
+from ..protocol import ProtocolParams
+from ..reflex import Q_UNITS
+from ..simulation.integrators import METHODS
+
+#: Field metadata of the ExperimentConfig fields that only the reflex test reads.
+_REFLEX_STAGE = {"stage": "reflex"}
+
+
+@dataclass(frozen=True)
+class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
+    """Everything an experiment depends on besides its seed.
+
+    Parameters
+    ----------
+    muscle : {"hill", "eccerobot", "physiological"}
+        Leg-muscle model (a key of :data:`reflexlite.muscles.MUSCLE_MODELS`).
+    protocol : ProtocolParams
+        Learning-stage protocol.
+    threshold : float or None
+        The learner's threshold; ``None`` (default) means the rule's default
+        (the thesis rule: T = 0.05 on the connectivity C, eq. 8; see
+        :class:`~reflexlite.learning.learner.ConnectivityLearner` for why, and for the
+        other rules').
+    max_lag : int or None
+        Largest lag in samples of the learner; ``None`` (default) means the
+        rule's default (the thesis rule: 5, eq. 7's search).
+    rule : {"thesis", "differential", "hebbian"}
+        Learning rule (a key of :data:`reflexlite.learning.learner.RULES`), with its
+        default parameters; the Hebbian rule's random initial weights are
+        seeded with the experiment's seed (:meth:`learner`).
+    sample_rate : float
+        Sampling rate of sensors and motors, Hz.
+    body : {"hip", "leg"} or BodyParams or PlanarBody
+        The body: a name of :data:`reflexlite.bodies.BODIES` (``"hip"``, the
+        thesis's, or ``"leg"``, the six-muscle leg with a knee), the hip
+        with other mechanics (a :class:`~reflexlite.body.BodyParams`) or any
+        :class:`~reflexlite.bodies.PlanarBody`. On a body other than the
+        hip the learned signs are checked against the table its mechanics
+        predict (:func:`reflexlite.expected.predict`), not the thesis's.
+    muscle_params : HillParams or EccerobotParams or PhysiologicalParams or None
+        Leg-muscle parameters; ``None`` means the defaults of ``muscle``
+        (the physiological muscle fitted to its paths,
+        ``fit_to_path=True``, on a body other than the hip).
+    reflex_muscles : tuple of str or None
+        Leg muscles the reflex test stretches, one test each (the thesis,
+        4.4: "contracting each one of the external muscles"); default
+        (``None``) every leg muscle of the body. The first is the one of
+        Figure 9 (:attr:`~reflexlite.experiments.run.ExperimentResult.reflex`).
+    reflex_amplitude : float
+        Activation of the external muscle in the reflex test (default: the
+        twitch amplitude).
+    reflex_gain : float
+        Extra factor on eq. 10's commands (default 1, for both muscle
+        models). The commands' scale is set by ``reflex_q_units``. With
+        ECCEROBOT actuators the closed loop's commands grow at gain 1 for any
+        ``amps_per_activation``; it settles only below a gain of a few
+        hundredths (the book's Experiment 3).
+    reflex_q_units : {"per-sample", "si"}
+        Reading of the units of eq. 9 in the controller (see
+        :mod:`reflexlite.reflex`): ``"per-sample"`` (default) multiplies the
+        learned Q by the recording's sample rate, which reproduces the
+        thesis's Figure 9 command (about 2) and its 0.25 force ablation;
+        ``"si"`` uses Q as learned.
+    reflex_idle_reset : bool
+        Let the controller fall idle after a quiet window (not in the
+        thesis; default False).
+    reflex_limit : float or None
+        Largest command magnitude the reflex controller sends (default 10,
+        five times a twitch's activation; ``None``: no limit). The thesis
+        has none. It never acts in the Hill tests (their commands stay near
+        2); for the ECCEROBOT actuator it stands for the drive's current
+        limit and keeps its growing reflex loop bounded (without it some
+        seeds' reflex tests take the integrator minutes).
+    method : str or None
+        Integration method of :func:`reflexlite.simulation.simulate.simulate`, a key of
+        :data:`reflexlite.simulation.integrators.METHODS` (``None``: the simulator's
+        default, ``"odeint"``).
+    """
+
+    muscle: str = "hill"
+    protocol: ProtocolParams = field(default_factory=ProtocolParams)
+    threshold: float | None = None
+    max_lag: int | None = None
+    rule: str = "thesis"
+    sample_rate: float = 20.0
+    body: str | BodyParams | PlanarBody = "hip"
+    muscle_params: object = None
+    # Fields that only the reflex test reads carry metadata={"stage": "reflex"} (a sweep, which runs
+    # the learning stage alone, leaves them out of its axes).
+    reflex_muscles: tuple | None = field(default=None, metadata=_REFLEX_STAGE)
+    reflex_amplitude: float = field(default=2.0, metadata=_REFLEX_STAGE)
+    reflex_gain: float = field(default=1.0, metadata=_REFLEX_STAGE)
+    reflex_q_units: str = field(default="per-sample", metadata=_REFLEX_STAGE)
+    reflex_idle_reset: bool = field(default=False, metadata=_REFLEX_STAGE)
+    reflex_limit: float | None = field(default=10.0, metadata=_REFLEX_STAGE)
+    method: str | None = None
+
+    def __post_init__(self):
+        set_ = object.__setattr__  # the checked values are stored: 0 as 0.0, numpy scalars as Python ones
+        check.choice("muscle", self.muscle, set(MUSCLE_MODELS))
+        check.choice("rule", self.rule, set(RULES))
+        if not isinstance(self.protocol, ProtocolParams):
+            raise ValueError(f"protocol must be a ProtocolParams, got {type(self.protocol).__name__}")
+        if isinstance(self.body, str):
+            check.choice("body", self.body, set(BODIES))
+        elif not isinstance(self.body, (BodyParams, PlanarBody)):
+            raise ValueError(f"body must be a body name ({', '.join(BODIES)}), a BodyParams or a PlanarBody, "
+                             f"got {type(self.body).__name__}")
+        known_params = tuple(MUSCLE_MODELS.values())
+        if self.muscle_params is not None and not isinstance(self.muscle_params, known_params):
+            kinds = " or ".join(cls.__name__ for cls in MUSCLE_MODELS.values())
+            raise ValueError(f"muscle_params must be a {kinds}, got {type(self.muscle_params).__name__}")
+        # the learner's own checks, not a copy of them; None stays None (the rule's default, which
+        # follows the rule when a copy of this record changes it: dataclasses.replace)
+        _, threshold, max_lag, _ = self.learner().checked_params()
+        if self.threshold is not None:
+            set_(self, "threshold", threshold)
+        if self.max_lag is not None:
+            set_(self, "max_lag", max_lag)
+        if self.reflex_muscles is not None:
+            muscles = self.reflex_muscles
+            muscles = (muscles,) if isinstance(muscles, str) else tuple(muscles)
+            if not muscles:
+                raise ValueError("reflex_muscles must name at least one leg muscle")
+            for m in muscles:
+                check.choice("reflex_muscles", m, set(self.names().leg))
+            set_(self, "reflex_muscles", muscles)
+        if self.muscle_params is not None and self.muscle_params.name != self.muscle:
+            raise ValueError(
+                f"muscle_params is a {self.muscle_params.name} record but muscle is {self.muscle!r}"
+            )
+        set_(self, "sample_rate", check.positive("sample_rate", self.sample_rate))
+        set_(self, "reflex_amplitude", check.positive("reflex_amplitude", self.reflex_amplitude))
+        set_(self, "reflex_gain", check.positive("reflex_gain", self.reflex_gain))
+        check.choice("reflex_q_units", self.reflex_q_units, Q_UNITS)
+        set_(self, "reflex_idle_reset", bool(self.reflex_idle_reset))
+        if self.reflex_limit is not None:
+            set_(self, "reflex_limit", check.positive("reflex_limit", self.reflex_limit))
+        if self.method is not None:
+            check.choice("method", self.method, set(METHODS))
+
+    @property
+    def is_hip(self):  # property: numpydoc ignore=RT01
+        """Whether the body is the thesis's hip (by name or as a :class:`~reflexlite.body.BodyParams`)."""
+        return isinstance(self.body, BodyParams) or self.body == "hip"
+
+    def planar_body(self):
+        """The body as a :class:`~reflexlite.bodies.PlanarBody`.
+
+        Returns
+        -------
+        PlanarBody
+            ``body`` itself if it is one, else the body of that name or the
+            hip with those mechanics (a new object on every call).
+        """
+        if isinstance(self.body, PlanarBody):
+            return self.body
+        return BODIES["hip"](self.body) if isinstance(self.body, BodyParams) else BODIES[self.body]()
+
+    def names(self):
+        """The body's channel names (:data:`~reflexlite.channels.HIP` for the hip).
+
+        Returns
+        -------
+        Channels
+            Its muscles, motors and sensors.
+        """
+        return HIP if self.is_hip else self.planar_body().channels()
+
+    def leg_muscle_params(self):
+        """The leg-muscle parameter record (``muscle_params`` or the defaults of ``muscle``).
+
+        Returns
+        -------
+        HillParams or EccerobotParams or PhysiologicalParams
+            ``muscle_params`` if given; else the defaults of ``muscle``,
+            the physiological muscle fitted to its paths on a body other
+            than the hip.
+        """
+        if self.muscle_params is not None:
+            return self.muscle_params
+        if self.muscle == "physiological" and not self.is_hip:
+            return muscle_params(self.muscle, fit_to_path=True)  # its geometry is the hip's otherwise
+        return muscle_params(self.muscle)
+
+    def model(self):
+        """The model of this configuration: a :class:`HipModel` for the hip, else a :class:`BodyModel`.
+
+        Returns
+        -------
+        BodyModel
+            The body with the leg muscles of :meth:`leg_muscle_params`.
+        """
+        if self.is_hip:
+            hip = self.body if isinstance(self.body, BodyParams) else None
+            return HipModel(hip, self.leg_muscle_params())
+        return BodyModel(self.planar_body(), self.leg_muscle_params())
+
+    def stretched_muscles(self):
+        """The leg muscles the reflex test stretches (``reflex_muscles``, default every leg muscle).
+
+        Returns
+        -------
+        tuple of str
+            Their names, in the order of the tests.
+        """
+        return self.names().leg if self.reflex_muscles is None else self.reflex_muscles
+
+    def prediction(self):
+        """The body's predicted table (:func:`reflexlite.expected.predict`); None for the hip.
+
+        Returns
+        -------
+        Prediction or None
+            None for the hip, whose table is the thesis's.
+        """
+        if self.is_hip:
+            return None
+        from ..expected import predict
+
+        return predict(self.planar_body(), self.leg_muscle_params(), duration=self.protocol.smt_duration,
+                       sample_rate=self.sample_rate)
+
+    def learner(self, seed=0, **overrides):
+        """A new, unfitted :class:`~reflexlite.learning.learner.ConnectivityLearner` of this configuration.
+
+        Parameters
+        ----------
+        seed : int
+            The experiment's seed: it seeds the Hebbian rule's random initial
+            weights (the other rules draw nothing).
+        **overrides
+            :class:`~reflexlite.learning.learner.ConnectivityLearner` parameters to
+            change (e.g. ``threshold``).
+
+        Returns
+        -------
+        ConnectivityLearner
+        """
+        rule = seeded_rule(self.rule, seed)
+        params = {"rule": rule, "threshold": self.threshold, "max_lag": self.max_lag, **overrides}
+        return ConnectivityLearner(**params)
+
+    def resolved(self):
+        """A copy with ``threshold`` and ``max_lag`` at the rule's defaults where they are ``None``.
+
+        Returns
+        -------
+        ExperimentConfig
+        """
+        _, threshold, max_lag, _ = self.learner().checked_params()
+        return replace(self, threshold=threshold, max_lag=max_lag)

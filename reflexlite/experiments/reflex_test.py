@@ -1,0 +1,223 @@
+"""The reflex test of an experiment: stretch a leg muscle from outside with the learned reflexes in the loop.
+
+:func:`reflex_test` runs :func:`~reflexlite.protocol.reflex_stimulus` in closed
+loop with a :class:`~reflexlite.reflex.ReflexController` twice, with and
+without the force sensors (the thesis's ablation, section 4.4), and returns a
+:class:`ReflexTest`. :mod:`reflexlite.experiments.run` runs one per stretched
+muscle.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..channels import HIP, Channels
+from ..protocol import reflex_stimulus
+from ..recording.record import Recording
+from ..reflex import ReflexController
+from ..simulation.simulate import simulate
+
+
+@dataclass(frozen=True, eq=False)
+class ReflexTest:
+    """The reflex test of one leg muscle: responses with and without the force sensors.
+
+    Attributes
+    ----------
+    recording : Recording
+        Closed-loop response using every sensor; its sensors include the
+        external muscles' forces (``F_RE2`` is the load on the right
+        Quadriceps) and the hip angles.
+    ablated : Recording
+        The same stimulus with the force sensors' weights set to 0.
+    stretched : str
+        The stretched leg muscle, e.g. ``"RQ"``.
+    windows, ablated_windows : tuple of ReflexWindow
+        The controller's windows in the two runs: the mean derivatives and
+        each sensor's share of every command.
+    stimulus : tuple of float
+        Start and end of the external stretch, s.
+    names : Channels
+        The model's channel names (default the hip's).
+    """
+
+    recording: Recording
+    ablated: Recording
+    stretched: str
+    windows: tuple = ()
+    ablated_windows: tuple = ()
+    stimulus: tuple = (0.5, 3.5)
+    names: Channels = HIP
+
+    @staticmethod
+    def activations(recording, motor, window=5):
+        """Successive commands of ``motor`` (e.g. ``"M_RQ"``) read off a recording, one per window.
+
+        Starts at the first sample at which any motor is commanded and takes
+        every ``window``-th sample from there (the controller holds each
+        command for ``window`` samples). The controller's own log
+        (:meth:`commands`) says the same without reading the trace.
+
+        Parameters
+        ----------
+        recording : Recording
+            A closed-loop recording.
+        motor : str
+            A motor channel, e.g. ``"M_RQ"``.
+        window : int
+            The controller's window in samples.
+
+        Returns
+        -------
+        tuple of float
+            The commands (empty if no motor was ever commanded).
+        """
+        active = np.flatnonzero(np.any(recording.motor != 0, axis=1))
+        if active.size == 0:
+            return ()
+        return tuple(float(v) for v in recording.channel(motor)[active[0]::window])
+
+    def _series(self, motor, ablated, what):
+        motor = motor or self.names.motor(self.stretched)
+        windows = self.ablated_windows if ablated else self.windows
+        if not windows:
+            return ()
+        i = windows[0].motor_names.index(motor)
+        return tuple(float(getattr(w, what)[i]) for w in windows)
+
+    def commands(self, motor=None, *, ablated=False):
+        """Command of ``motor`` (default the stretched muscle's) computed at the end of each window.
+
+        Parameters
+        ----------
+        motor : str, optional
+            A motor channel, e.g. ``"M_RQ"``; default the stretched muscle's.
+        ablated : bool
+            Read the run without the force sensors instead.
+
+        Returns
+        -------
+        tuple of float
+            One value per controller window (empty if the controller never acted).
+        """
+        return self._series(motor, ablated, "command")
+
+    def force_parts(self, motor=None, *, ablated=False):
+        """The force sensors' share of each command of ``motor`` (default the stretched muscle's).
+
+        Parameters
+        ----------
+        motor : str, optional
+            A motor channel, e.g. ``"M_RQ"``; default the stretched muscle's.
+        ablated : bool
+            Read the run without the force sensors instead.
+
+        Returns
+        -------
+        tuple of float
+            One value per controller window (empty if the controller never acted).
+        """
+        return self._series(motor, ablated, "force_part")
+
+    def length_parts(self, motor=None, *, ablated=False):
+        """The length sensors' share of each command of ``motor`` (default the stretched muscle's).
+
+        Parameters
+        ----------
+        motor : str, optional
+            A motor channel, e.g. ``"M_RQ"``; default the stretched muscle's.
+        ablated : bool
+            Read the run without the force sensors instead.
+
+        Returns
+        -------
+        tuple of float
+            One value per controller window (empty if the controller never acted).
+        """
+        return self._series(motor, ablated, "length_part")
+
+    @property
+    def onset(self):  # property: numpydoc ignore=RT01
+        """Time at which the first command is computed, s (nan if the controller never acted)."""
+        return self.windows[0].time if self.windows else float("nan")
+
+    @property
+    def fires_during_stretch(self):  # property: numpydoc ignore=RT01
+        """True when the first command excites the stretched muscle while the stretch is still on."""
+        first = self.commands()
+        return bool(first) and first[0] > 0 and self.windows[0].start < self.stimulus[1]
+
+    @property
+    def force_contribution(self):  # property: numpydoc ignore=RT01
+        """Drop from first to second command of the stretched muscle, with force sensors minus without.
+
+        The thesis reports about 0.25 motor units: the reverse myotatic
+        reflex's share of the drop. Negative would mean the force sensors
+        make the drop smaller. Compare with ``-force_parts()[1]``, the force
+        sensors' share of the second command itself.
+        """
+        full, abl = self.commands(), self.commands(ablated=True)
+        if len(full) < 2 or len(abl) < 2:
+            return float("nan")
+        return (full[0] - full[1]) - (abl[0] - abl[1])
+
+    def to_dict(self):
+        """JSON-ready summary: commands, their length and force parts, the ablation.
+
+        Returns
+        -------
+        dict
+            The stretched muscle, onset, the command series with and without
+            the force sensors, and :attr:`force_contribution`.
+        """
+        return {
+            "stretched": self.stretched,
+            "onset": self.onset,
+            "fires_during_stretch": self.fires_during_stretch,
+            "activations": list(self.commands()),
+            "length_parts": list(self.length_parts()),
+            "force_parts": list(self.force_parts()),
+            "activations_without_force": list(self.commands(ablated=True)),
+            "force_contribution": self.force_contribution,
+        }
+
+
+def reflex_test(model, learner, config, muscle=None):
+    """Stretch ``muscle`` (default: the first stretched muscle) with the learned reflexes in the loop.
+
+    Two closed-loop runs of :func:`~reflexlite.protocol.reflex_stimulus`:
+    with every sensor, and with the force sensors' weights set to 0.
+
+    Parameters
+    ----------
+    model : BodyModel
+        The body the test runs on.
+    learner : ConnectivityLearner
+        The fitted learner whose reflexes close the loop.
+    config : ExperimentConfig
+        The reflex-test settings (amplitude, gain, units, limit, method).
+    muscle : str, optional
+        The leg muscle to stretch; default the first of ``config.stretched_muscles()``.
+
+    Returns
+    -------
+    ReflexTest
+        Both runs and the controller's windows.
+    """
+    muscle = config.stretched_muscles()[0] if muscle is None else muscle
+    start, duration = 0.5, 3.0
+    schedule = reflex_stimulus(muscle, amplitude=config.reflex_amplitude, start=start, duration=duration,
+                               names=model.names)
+    runs, logs = [], []
+    for use_force in (True, False):
+        controller = ReflexController(learner, config.sample_rate, use_force=use_force,
+                                      gain=config.reflex_gain, q_units=config.reflex_q_units,
+                                      idle_reset=config.reflex_idle_reset, limit=config.reflex_limit,
+                                      sensor_names=model.names.sensor_names,
+                                      motor_names=model.names.motor_names)
+        runs.append(simulate(model, schedule, sample_rate=config.sample_rate, method=config.method,
+                             controller=controller, extra=("external", "kinematics")))
+        logs.append(tuple(controller.windows_))
+    return ReflexTest(runs[0], runs[1], muscle, logs[0], logs[1], (start, start + duration), model.names)

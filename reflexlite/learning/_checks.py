@@ -1,0 +1,153 @@
+"""Checks of a recording before the connectivity learner uses it: no silent wrong answers.
+
+:meth:`ConnectivityLearner.fit <reflexlite.learning.learner.ConnectivityLearner.fit>`
+calls these. Each catches an input that the equations would accept and turn
+into a confident but meaningless matrix:
+
+* a column that is a row index or a clock, not a sensor (``Unnamed: 0`` from
+  pandas, ``timestamp_ns``): it rises at the same rate at every sample, so its
+  rest-phase noise band has (nearly) zero width and rounding jitter
+  afterwards "connects" it to every motor;
+* a time axis that is not in seconds (sample numbers, milliseconds): the
+  rest phase, given in seconds, then covers the wrong samples;
+* a sensor whose noise band has zero width (no noise at rest) but that moves
+  afterwards: every change, however tiny, would count as a response;
+* values so large that the derivatives overflow.
+
+A sensor that never changes at all is harmless (its column is 0, which is
+what the data say) and only warned about.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+
+import numpy as np
+
+#: Sample periods (s) taken as plausible for a time axis in seconds: 0.1 ms to 1 s
+#: (10 kHz down to 1 Hz; the thesis records at 20 Hz).
+PLAUSIBLE_PERIOD = (1e-4, 1.0)
+
+_INDEX_NAME = re.compile(r"^(unnamed: ?\d+|index|level_\d+)$", re.IGNORECASE)
+_SHOWN = 3  # channel names listed in one message
+
+
+class SampleError(ValueError):
+    """A bad value at one sample of one channel (the command line turns ``sample`` into a file line)."""
+
+    def __init__(self, message, sample, channel):
+        super().__init__(message)
+        self.sample, self.channel = sample, channel
+
+
+def _names(names):
+    shown = ", ".join(repr(n) for n in names[:_SHOWN])
+    return shown + (f" (+{len(names) - _SHOWN} more)" if len(names) > _SHOWN else "")
+
+
+def time_unit_problem(time):
+    """Why ``time`` does not look like seconds (a sentence), or None."""
+    if time.size < 2:
+        return None
+    period = float(np.median(np.diff(time)))
+    low, high = PLAUSIBLE_PERIOD
+    if low <= period < high:
+        return None
+    integer = bool(np.all(time == np.round(time)))
+    what = "sample numbers" if integer and period == 1.0 else (
+        "milliseconds or sample numbers" if integer else "a unit other than seconds")
+    return (f"time does not look like seconds: its median step is {period:g}, a sample rate of "
+            f"{1.0 / period:g} Hz (plausible: {1 / high:g} Hz to {1 / low:g} Hz), "
+            f"so it is probably in {what}")
+
+
+def _ramp(values, time):
+    """True if ``values`` change at every sample in one direction at a constant rate (a clock or index)."""
+    if values.size < 3:
+        return False
+    steps = np.diff(values)
+    if not (np.all(steps > 0) or np.all(steps < 0)):
+        return False
+    with np.errstate(all="ignore"):
+        rate = steps / np.diff(time)
+        spread = (rate.max() - rate.min()) / abs(float(np.median(rate)))
+    return bool(spread < RAMP_SPREAD)
+
+
+#: Relative spread of the rate of change below which a monotonic column is a ramp (a clock).
+RAMP_SPREAD = 1e-6
+
+
+def check_not_index_or_clock(recording):
+    """Raise if a sensor column is a row index or a clock (see the module docstring)."""
+    for j, name in enumerate(recording.sensor_names):
+        values = recording.sensor[:, j]
+        ramp = _ramp(values, recording.time)
+        if not (ramp or _INDEX_NAME.match(name)):
+            continue
+        steps = np.abs(np.diff(values))
+        if _INDEX_NAME.match(name) or (np.all(values == np.round(values)) and np.all(steps == 1)):
+            kind = "a row index" + (" (as pandas writes one)" if name.lower().startswith("unnamed") else "")
+        else:
+            kind = "a clock or time stamp"
+        shown = ", ".join(f"{v:g}" for v in values[:3])
+        why = "it rises at the same rate at every sample" if ramp else "its name"
+        raise ValueError(
+            f"sensor {name!r} looks like {kind}, not a sensor ({why}: {shown}, ...); leave it out "
+            f"(learn --sensors, or Recording.select(sensors=[...]))")
+
+
+def check_finite_derivative(derivative, recording):
+    """Raise :class:`SampleError` at the first sample where a sensor's derivative overflows."""
+    bad = ~np.isfinite(derivative)
+    if not bad.any():
+        return
+    k, j = (int(i) for i in np.argwhere(bad)[0])
+    name = recording.sensor_names[j]
+    before, after = float(recording.sensor[k - 1, j]), float(recording.sensor[k, j])
+    raise SampleError(
+        f"sensor {name!r} jumps from {before:g} to {after:g} between times {float(recording.time[k - 1]):g} "
+        f"and {float(recording.time[k]):g} s: its derivative overflows (values this large are not "
+        f"measurements)", k, name)
+
+
+def check_motor_drive(recording, n_rest):
+    """Raise if a motor's integrated command overflows (eq. 9's denominator)."""
+    dt = np.diff(recording.time)[n_rest - 1:]
+    drive = (np.abs(recording.motor[n_rest:]) * dt[:, None]).sum(axis=0)
+    for i in np.flatnonzero(~np.isfinite(drive)):
+        name = recording.motor_names[i]
+        k = n_rest + int(np.argmax(np.abs(recording.motor[n_rest:, i])))
+        raise SampleError(f"motor {name!r}: its commands (up to {float(recording.motor[k, i]):g}) are too "
+                          f"large to integrate", k, name)
+
+
+def check_noise_bands(n_min, n_max, d_learn, recording, rest_until):
+    """Raise for zero-width bands on moving sensors; warn about sensors that never change."""
+    zero = np.flatnonzero(n_min == n_max)
+    if zero.size == 0:
+        return
+    names = recording.sensor_names
+    flat = [j for j in zero if np.all(d_learn[:, j] == n_min[j])]
+    moving = [j for j in zero if j not in flat]
+    if moving:
+        band = ", ".join(f"{names[j]!r} at {float(n_min[j]):g}/s" for j in moving[:_SHOWN])
+        raise ValueError(
+            f"sensor(s) {_names([names[j] for j in moving])} have a zero-width noise band: the derivative is "
+            f"the same at every rest-phase sample (time < rest_until = {rest_until!r} s; {band}), so any "
+            f"change afterwards, however small, would count as a response; the rest phase must show "
+            f"each sensor's noise (or leave the sensor out: learn --sensors, Recording.select)")
+    if len(flat) == len(names):
+        raise ValueError("no sensor changes in the recording (every sensor is constant, or changes "
+                         "at a constant rate): there is nothing to learn from")
+    warnings.warn(f"sensor(s) never change: {_names([names[j] for j in flat])}; their columns of "
+                  f"C, A and Q are 0", RuntimeWarning, stacklevel=3)
+
+
+def check_widened(n_min, n_max, margin, recording):
+    """Raise if ``margin`` widened a noise band past the largest float."""
+    bad = np.flatnonzero(~(np.isfinite(n_min) & np.isfinite(n_max)))
+    if bad.size:
+        raise ValueError(f"margin {margin!r} is too large: the widened noise band of sensor "
+                         f"{recording.sensor_names[int(bad[0])]!r} is no longer a finite number")

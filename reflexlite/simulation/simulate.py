@@ -1,0 +1,353 @@
+"""Integrate a :class:`~reflexlite.model.BodyModel` under a schedule and sample it.
+
+:func:`simulate` is a thin driver over SciPy's ODE solvers (the table
+:data:`reflexlite.simulation.integrators.METHODS`): the activations are piecewise
+constant, so it integrates one interval at a time and restarts the solver at
+every switch, where the right-hand side would otherwise be discontinuous.
+Sensors and motors are sampled on a fixed grid; the sensors are computed
+once, from the states at every sample and the activations in effect there.
+
+Limbs (``limbs``). The limbs of a body share nothing but gravity, so each is
+an ODE of its own. ``"joint"`` integrates the body's whole state as one ODE,
+restarted at every switch of any muscle. ``"separate"`` integrates each limb
+on its own state, restarted only where one of *its* muscles switches: a
+quiet leg runs through the other leg's twitches in long steps, and a stiff
+drive train's finite-difference Jacobians are the limb's, half the size.
+The samples are the same grid either way. In closed loop the segments are
+common (the controller reads every limb at every sample), and ``"separate"``
+restarts a limb only where its own activations change: a limb whose commands
+hold is integrated ahead (doubling its reach while they hold) and read from
+that run, so the quiet leg of a reflex test is not restarted at every change
+of the stretched leg's commands (Experiment 3, seeds 0-3: motor commands
+identical, sensors within 6e-11, 9 % fewer evaluations in the reflex tests).
+
+What "bit-identical" means for the thesis's hip. ``limbs="joint"`` is, bit
+for bit, the hip model before the bodies were general
+(``tests/test_model_hip.py`` against ``tests/hip_oracle.py``). The default,
+``"separate"``, solves the same equations with other steps, so it differs
+from ``"joint"`` by the solver's tolerance only. Measured (seed 0, largest
+difference over every sampled sensor): Experiment 1's learning stage 1.9e-6 N
+and 7.9e-9 m, its closed-loop reflex tests 1.3e-5 N and 5.0e-9 m (motor
+commands 1.8e-6); Experiment 3's learning stage 2.0e-5 N and 3.1e-10 m, its
+reflex tests 2.2e-4 N and 2.9e-8 m (commands 2.4e-7). These are the sizes of
+each path's own error against a tight reference (``DEFAULTS``). The learned
+signs and the connectivity checks are identical on seeds 0 to 7 of both
+experiments (8 seeds each).
+
+Sampling convention. Sample ``k`` at ``t_k = k / sample_rate`` holds the
+motor command that is applied on ``[t_k, t_k+1)`` and the sensor values read
+just *before* that command takes effect (a sample-and-hold controller reads,
+then writes). Lengths are continuous, so this only matters for the Hill
+force, which follows its activation instantly: a twitch that starts at
+``t_k`` shows in the motor column at sample ``k`` and in the force from
+sample ``k + 1``.
+
+Closed loop. A ``controller(t, sensors)`` is called at every sample but the
+last (after which nothing is applied) with the sensor row just read; it
+returns the four leg-motor commands for the next sample interval, which
+replace the schedule's leg-muscle levels (the external muscles keep following
+the schedule). The solver is restarted only where the command changes: the
+driver integrates a few samples ahead, hands the controller each sample row
+in turn, and cuts the segment at the first sample whose command differs
+(the samples past the cut are integrated again under the new command).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import contextvars
+
+import numpy as np
+
+from .. import _validate as check
+from ..model import BodyModel
+from ..recording.record import Recording
+from ._driver import _EPS, Driver
+from .integrators import METHODS
+from .schedule import EXTERNAL_ACTUATORS, Schedule
+
+#: Ways to integrate a body's limbs (the module docstring).
+LIMBS = ("joint", "separate")
+
+#: Default method and tolerances per leg-muscle model, chosen by measurement
+#: (``benchmarks/results.md``): ``"odeint"``, ODEPACK's LSODA stepping in
+#: Fortran, is 2 to 3 times faster than any :func:`scipy.integrate.solve_ivp`
+#: method, whose Python step loop costs more than the right-hand side. For the
+#: Hill body its rtol is 1e-7 (atol 1e-8), ten times tighter than the 1e-6
+#: that DOP853 needed, because LSODA's error control is looser: there it costs
+#: 15 % more evaluations than at 1e-6 and is as accurate as DOP853 was
+#: (Experiment 1's learning stage against an rtol 1e-10 solution: forces
+#: within 2e-6 N, lengths within 2e-8 m; LSODA at 1e-6: 1.2e-5 N, 2.5e-7 m).
+#: The ECCEROBOT drive train (time constants near
+#: 1 ms, stiff) is what LSODA's BDF mode is for; at rtol 1e-6 its forces are
+#: within 1e-4 N and lengths within 1e-9 m. Its absolute tolerance is per
+#: state (``atol`` a mapping from state-name prefix to tolerance): 1e-9 but for
+#: the spool speeds ``w_*``, 1e-6 rad/s. A spool speed is a fast state (the
+#: motor's friction relaxes it within about 1 ms): its error does not
+#: accumulate into the slow ones, and holding it to 1e-9 rad/s near standstill
+#: only shortens the steps. Experiment 3's learning stage: 27 % fewer
+#: evaluations (51,763 -> 37,623), forces within 6.1e-5 N of an rtol 1e-10
+#: solution (9.2e-5 N at 1e-9 everywhere), lengths within 1e-9 m both ways;
+#: a closed-loop reflex test within 1.4e-4 N of a Radau rtol 1e-9 run (3.0e-4 N).
+#: The learned signs are the reference's (``tests/test_fast_paths.py``).
+#: Every other method of :data:`reflexlite.simulation.integrators.METHODS` stays selectable.
+DEFAULTS = {
+    "hill": {"method": "odeint", "rtol": 1e-7, "atol": 1e-8, "limbs": "separate"},
+    "eccerobot": {"method": "odeint", "rtol": 1e-6, "atol": {"": 1e-9, "w_": 1e-6}, "limbs": "separate"},
+    # physiological: not stiff (its fastest time constant, tau_act = 10 ms, is 16 times
+    # faster than the legs' swing); LSODA at 1e-6 costs what Hill's default does on
+    # Experiment 1 (70 000 evaluations) and is within 4e-6 N and 4e-7 m of rtol 1e-10.
+    "physiological": {"method": "odeint", "rtol": 1e-6, "atol": 1e-9, "limbs": "separate"},
+}
+#: (A muscle model without an entry gets the ECCEROBOT one with one atol of 1e-9
+#: for every state, :data:`UNKNOWN_MUSCLE`: LSODA switches to BDF wherever a law
+#: turns out stiff, and its states' names say nothing of their scales.)
+UNKNOWN_MUSCLE = {**DEFAULTS["eccerobot"], "atol": 1e-9}
+#: Tolerances of any other method chosen without ``rtol``/``atol``: those of the
+#: defaults before issue 12 (DOP853 for Hill, LSODA through solve_ivp for
+#: ECCEROBOT), so that ``method="DOP853"`` is exactly that old path.
+#: Such a method also integrates the limbs jointly by default, as before issue 13.
+OTHER_TOLERANCES = {"rtol": 1e-6, "atol": 1e-9, "limbs": "joint"}
+
+#: Groups of extra channels :func:`simulate` can record besides a body's sensors, as named for the hip
+#: (``"kinematics"``: the model's ``kinematic_names``; ``"external"``: its external muscles' forces and
+#: lengths; ``"actuator"``: the muscles' own states).
+EXTRA_CHANNELS = {
+    "kinematics": ("q_R", "dq_R", "q_L", "dq_L"),
+    "external": tuple(f"{k}_{m}" for m in EXTERNAL_ACTUATORS for k in ("F", "L")),
+}
+
+#: Most samples one :func:`simulate` call produces (checked before any allocation): 10 million
+#: samples are 5.8 days at 20 Hz and take a few GiB of state and sensor arrays.
+MAX_SAMPLES = 10_000_000
+
+# The progress callback of simulate() calls that are not given one (see reporting_progress).
+_PROGRESS = contextvars.ContextVar("reflexlite_simulate_progress", default=None)
+
+
+@contextlib.contextmanager
+def reporting_progress(callback):
+    """Within this block, every :func:`simulate` call without its own ``progress`` reports to ``callback``.
+
+    For code that simulates through other functions (an experiment runs
+    several simulations): ``callback(t, duration)`` as for ``progress``.
+
+    Parameters
+    ----------
+    callback : callable or None
+        ``callback(t, duration)``, called as :func:`simulate`'s ``progress``
+        is; ``None`` turns reporting off within the block.
+    """
+    token = _PROGRESS.set(callback)
+    try:
+        yield
+    finally:
+        _PROGRESS.reset(token)
+
+
+#: Units of the channels simulate() records, by name prefix (motors: activations, dimensionless).
+CHANNEL_UNITS = {"M_": "1", "F_": "N", "L_": "m", "q_": "rad", "dq_": "rad/s", "phi_": "rad", "w_": "rad/s"}
+
+
+def channel_units(names):
+    """``{name: unit}`` for the channels whose prefix :data:`CHANNEL_UNITS` knows.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Channel names (``"F_RQ"``, ``"q_R"``, ...).
+
+    Returns
+    -------
+    dict of str to str
+        The unit of every name whose prefix (up to its first ``_``) is known;
+        the other names are left out.
+    """
+    out = {}
+    for name in names:
+        prefix = name.split("_", 1)[0] + "_"
+        if prefix in CHANNEL_UNITS:
+            out[name] = CHANNEL_UNITS[prefix]
+    return out
+
+
+def _extra_names(model, extra):
+    if isinstance(extra, str):
+        raise ValueError(f"extra must be a sequence of channel groups, got the string {extra!r}; "
+                         f"use ({extra!r},)")
+    names = []
+    groups = {"kinematics": model.kinematic_names,
+              "external": tuple(f"{k}_{m}" for m in model.names.external for k in ("F", "L")),
+              "actuator": model.state_names[len(model.kinematic_names):]}  # after the angles and speeds
+    for group in extra:
+        if group in groups:
+            names += list(groups[group])
+        else:
+            raise ValueError(
+                f"extra: unknown channel group {group!r}; known groups: "
+                f"{', '.join(sorted([*EXTRA_CHANNELS, 'actuator']))}"
+            )
+    return names
+
+
+def simulate(
+    model,
+    schedule,
+    *,
+    sample_rate=20.0,
+    method=None,
+    rtol=None,
+    atol=None,
+    controller=None,
+    initial_state=None,
+    extra=(),
+    progress=None,
+    limbs=None,
+):
+    """Simulate a body under piecewise-constant activations and sample it.
+
+    Parameters
+    ----------
+    model : BodyModel
+        Body and muscles (:class:`~reflexlite.model.HipModel` for the thesis's hip).
+    schedule : Schedule
+        Activations of all the model's muscles over time (its columns are
+        ``model.names.actuators``).
+    sample_rate : float
+        Sampling rate in Hz (the thesis records at 20 Hz).
+    method : str, optional
+        A key of :data:`reflexlite.simulation.integrators.METHODS`: ``"odeint"`` or a
+        :func:`scipy.integrate.solve_ivp` method; default from :data:`DEFAULTS`.
+    rtol : float, optional
+        Relative tolerance of the solver; default from :data:`DEFAULTS` for
+        the model's default method, :data:`OTHER_TOLERANCES` for any other.
+    atol : float or dict or array_like, optional
+        Absolute tolerance: one for every state, a mapping from state-name
+        prefix (``model.state_names``; the longest matching prefix counts,
+        ``""`` matches every state, a prefix matching none is an error) to
+        tolerance, or one per state; defaults as for ``rtol``. The metadata
+        records it as one float or as a mapping from state name to
+        tolerance (which ``atol`` takes back).
+    controller : callable, optional
+        ``controller(t, sensors) -> array_like``: closed-loop commands of the
+        leg motors (one per ``model.names.leg``), called at every sample
+        (see the module docstring).
+    initial_state : array_like, optional
+        State at ``t = 0``; default :meth:`~reflexlite.model.BodyModel.rest_state` (relaxed, hanging).
+    extra : sequence of str
+        Extra channel groups to record after the body's sensors:
+        ``"kinematics"`` (joint angles and speeds), ``"external"`` (forces and
+        lengths of the external muscles), ``"actuator"`` (the muscles' own
+        states: ECCEROBOT spool angles and speeds).
+    progress : callable, optional
+        ``progress(t, duration)``, called after each integrated segment with
+        the simulated time ``t`` reached so far and the schedule's
+        ``duration`` (both in s). With separate limbs, ``t`` is the time every
+        limb has reached: the limbs are advanced in step, the one furthest
+        behind first, so the reports rise and end at the duration;
+        default: the callback of an enclosing :func:`reporting_progress`
+        block, if any.
+    limbs : {"joint", "separate"}, optional
+        Integrate the body's state as one ODE, or each limb on its own
+        (module docstring); default from :data:`DEFAULTS` (``"joint"`` for a
+        method other than the default).
+
+    Returns
+    -------
+    Recording
+        ``motor`` holds the leg-motor commands (``M_RQ, M_RB, M_LQ, M_LB``
+        for the hip); ``sensor`` holds every leg muscle's force then length
+        (``F_RQ ... L_LB``, N and m) then the extra channels. ``metadata``
+        records the model, solver settings and the solver's number of
+        right-hand-side evaluations.
+    """
+    if not isinstance(model, BodyModel):
+        raise ValueError(f"model must be a BodyModel (or HipModel), got {type(model).__name__}")
+    if not isinstance(schedule, Schedule):
+        raise ValueError(f"schedule must be a Schedule, got {type(schedule).__name__}")
+    names = model.names
+    if schedule.actuators != names.actuators:
+        raise ValueError(f"schedule has the muscles {', '.join(schedule.actuators)}; the model's are "
+                         f"{', '.join(names.actuators)} (build it with actuators=model.names.actuators)")
+    rate = check.positive("sample_rate", sample_rate)
+    defaults = DEFAULTS.get(model.muscle_name, UNKNOWN_MUSCLE)
+    method = defaults["method"] if method is None else check.choice("method", method, set(METHODS))
+    if method != defaults["method"]:
+        defaults = OTHER_TOLERANCES
+    rtol = defaults["rtol"] if rtol is None else check.positive("rtol", rtol)
+    atol = _absolute_tolerance(model, defaults["atol"] if atol is None else atol)
+    limbs = defaults["limbs"] if limbs is None else check.choice("limbs", limbs, LIMBS)
+    if controller is not None and not callable(controller):
+        raise ValueError(f"controller must be callable, got {type(controller).__name__}")
+    if initial_state is None:
+        y = model.rest_state()
+    else:
+        y = check.finite_array("initial_state", initial_state, ndim=1).copy()
+        if y.shape != (model.n_states,):
+            raise ValueError(f"initial_state must have shape ({model.n_states},), got {y.shape}")
+    extra_names = _extra_names(model, extra if isinstance(extra, str) else tuple(extra))
+    report = _PROGRESS.get() if progress is None else progress
+    if report is not None and not callable(report):
+        raise ValueError(f"progress must be callable, got {type(report).__name__}")
+    sensor_names = names.sensor_names + tuple(extra_names)
+
+    duration = schedule.duration
+    n_samples = np.floor(duration * rate * (1 + _EPS)) + 1
+    if not n_samples <= MAX_SAMPLES:
+        raise ValueError(
+            f"the schedule's {duration:g} s at sample_rate {rate:g} Hz would be {n_samples:,.0f} samples "
+            f"(at most {MAX_SAMPLES:,}); shorten the schedule or lower sample_rate")
+    t_samples = np.arange(int(n_samples)) / rate
+    driver = Driver(model, schedule, t_samples, METHODS[method], rtol, atol, limbs, report)
+    if controller is None:
+        states, motor, read_with = driver.open_loop(y)
+        ch = model.channels(states, read_with)  # every sensor in one vectorised pass
+        sensor = np.column_stack([ch[name] for name in sensor_names])
+    else:
+        motor, sensor = driver.closed_loop(y, controller, sensor_names)
+
+    metadata = {
+        "generator": "reflexlite.simulation.simulate",
+        "model": model.describe(),
+        "solver": {"method": method, "rtol": rtol,
+                   "atol": atol if np.ndim(atol) == 0 else dict(zip(model.state_names, atol.tolist())),
+                   "limbs": limbs, "nfev": int(driver.nfev)},
+        "sample_rate": rate,
+        "closed_loop": controller is not None,
+    }
+    return Recording(t_samples, motor, sensor, names.motor_names, sensor_names, metadata,
+                     units=channel_units(names.motor_names + sensor_names))
+
+
+def _absolute_tolerance(model, atol):
+    """``atol`` as one float (the same for every state) or one per state of ``model``."""
+    if isinstance(atol, np.ndarray) and atol.ndim == 0:
+        atol = atol.item()
+    if isinstance(atol, dict):
+        for prefix, value in atol.items():
+            if not isinstance(prefix, str):
+                raise ValueError(f"atol's keys must be state-name prefixes (str), got {prefix!r}")
+            check.positive(f"atol[{prefix!r}]", value)
+            if not any(name.startswith(prefix) for name in model.state_names):
+                # a misspelt prefix would silently leave its states at the fallback
+                raise ValueError(f"atol's prefix {prefix!r} matches no state of the model "
+                                 f"({', '.join(model.state_names)})")
+        per_state = []
+        for name in model.state_names:
+            matching = [p for p in atol if name.startswith(p)]
+            if not matching:
+                raise ValueError(f"atol gives no tolerance for the state {name!r} (add the prefix \"\" for "
+                                 f"every other state); prefixes: {sorted(atol)}")
+            per_state.append(float(atol[max(matching, key=len)]))
+        values = np.array(per_state)
+    elif np.ndim(atol) == 0:
+        return check.positive("atol", atol)
+    else:
+        values = check.finite_array("atol", atol, ndim=1).copy()
+        if values.shape != (model.n_states,):
+            raise ValueError(f"atol must hold one tolerance per state ({model.n_states}), got shape "
+                             f"{values.shape}")
+        if not np.all(values > 0):
+            raise ValueError(f"atol must be positive, got {values[values <= 0][0]} for the state "
+                             f"{model.state_names[int(np.argmax(values <= 0))]!r}")
+    return float(values[0]) if np.all(values == values[0]) else values
