@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from reflexlite import MOTOR_NAMES, SENSOR_NAMES, Recording, load_recording
+from reflexlite import HIP, Recording, load_recording
 from reflexlite.recording import csv as rio
 
 
@@ -40,7 +40,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     rng = np.random.default_rng(0)
     n = args.rows
-    rec = Recording(np.arange(n) / 20.0, rng.normal(size=(n, 4)), rng.normal(size=(n, 8)), MOTOR_NAMES, SENSOR_NAMES)
+    rec = Recording(np.arange(n) / 20.0, rng.normal(size=(n, 4)), rng.normal(size=(n, 8)), HIP.motor_names, HIP.sensor_names)
     with tempfile.TemporaryDirectory() as tmp:
         path = rec.save(Path(tmp) / "rec.csv")
         back = load_recording(path)

@@ -2,7 +2,7 @@
 
 A recording from *another simulator*, written in reflexlite's CSV format, the
 way a user would bring one (issue 10, item 4). The hip is the planar two-leg
-hip of :class:`reflexlite.body.BodyParams` (thigh masses, inertias and muscle
+hip of :class:`reflexlite.bodies.hip.BodyParams` (thigh masses, inertias and muscle
 attachment points), built in MJCF. Unlike :mod:`mujoco_peer` (a pull of
 constant gain per unit activation), each leg muscle here is a MuJoCo
 ``muscle`` actuator on its spatial tendon:
@@ -55,15 +55,14 @@ from dataclasses import dataclass
 import mujoco_peer
 import numpy as np
 
-from reflexlite.body import BodyParams, path_length
+from reflexlite.bodies.hip import HIP, BodyParams, path_length
 from reflexlite.protocol import ProtocolParams, learning_schedule
 from reflexlite.recording.record import Recording
-from reflexlite.simulation.schedule import ACTUATORS, LEG_ACTUATORS
 
 TIMESTEP = 0.001  # s, MuJoCo's integration step
 CONVENTIONS = ("before", "after")
-MOTOR_NAMES = tuple("M_" + m for m in LEG_ACTUATORS)
-SENSOR_NAMES = tuple("F_" + m for m in LEG_ACTUATORS) + tuple("L_" + m for m in LEG_ACTUATORS)
+HIP.motor_names = tuple("M_" + m for m in HIP.leg)
+HIP.sensor_names = tuple("F_" + m for m in HIP.leg) + tuple("L_" + m for m in HIP.leg)
 
 
 @dataclass(frozen=True)
@@ -129,7 +128,7 @@ def mjcf(hip=None, body=None):
     actuators = root.find("actuator")
     for k, general in enumerate(list(actuators)):
         name = general.get("name")[2:]
-        if name not in LEG_ACTUATORS:
+        if name not in HIP.leg:
             general.set("gainprm", repr(-hip.external_force))
             general.set("ctrllimited", "true")
             general.set("ctrlrange", "0 1e6")
@@ -158,7 +157,7 @@ def record(schedule, *, convention="after", sample_rate=20.0, hip=None, body=Non
     sample_rate : float
         Samples per second; ``1 / (sample_rate * TIMESTEP)`` must be an integer.
     hip : MuscleHip, optional
-    body : reflexlite.body.BodyParams, optional
+    body : reflexlite.bodies.hip.BodyParams, optional
 
     Returns
     -------
@@ -179,8 +178,8 @@ def record(schedule, *, convention="after", sample_rate=20.0, hip=None, body=Non
     model = mujoco.MjModel.from_xml_string(mjcf(hip, body))
     data = mujoco.MjData(model)
     names = [model.actuator(k).name[2:] for k in range(model.nu)]
-    columns = [ACTUATORS.index(n) for n in names]  # schedule column of each MuJoCo actuator
-    leg = np.array([names.index(n) for n in LEG_ACTUATORS])
+    columns = [HIP.actuators.index(n) for n in names]  # schedule column of each MuJoCo actuator
+    leg = np.array([names.index(n) for n in HIP.leg])
     is_leg = np.isin(np.arange(model.nu), leg)
     tendon = np.array([model.actuator_trnid[k, 0] for k in leg])
 
@@ -207,7 +206,7 @@ def record(schedule, *, convention="after", sample_rate=20.0, hip=None, body=Non
         "timestep": TIMESTEP,
         "convention": convention,
     }
-    return Recording(t, levels[:, leg], np.hstack([force, length]), MOTOR_NAMES, SENSOR_NAMES, meta)
+    return Recording(t, levels[:, leg], np.hstack([force, length]), HIP.motor_names, HIP.sensor_names, meta)
 
 
 def quantize(recording, force_resolution=1e-4, length_resolution=1e-6):

@@ -1,7 +1,7 @@
 """A MuJoCo peer of reflexlite's Hill hip, for the benchmarks (optional: needs ``mujoco``).
 
 The same planar two-leg hip, built in MJCF: per leg a thigh body on a hinge
-(mass, centre of mass and hip inertia of :class:`reflexlite.body.LegParams`'s
+(mass, centre of mass and hip inertia of :class:`reflexlite.bodies.hip.LegParams`'s
 defaults, the same joint damping), and per muscle a spatial tendon between
 sites at reflexlite's attachment points carrying the passive spring of the
 Hill muscle (stiffness ``k_pe`` with rest length ``rest_fraction`` times the
@@ -24,11 +24,10 @@ import time
 
 import numpy as np
 
-from reflexlite.body import SIDES, BodyParams, path_length
-from reflexlite.model import MOTOR_NAMES, SENSOR_NAMES, HipModel
+from reflexlite.bodies.hip import HIP, SIDES, BodyParams, path_length
+from reflexlite.model import BodyModel
 from reflexlite.muscles import HillParams
 from reflexlite.recording.record import Recording
-from reflexlite.simulation.schedule import ACTUATORS
 
 TIMESTEP = 0.001
 STEPS_PER_SAMPLE = 50  # 20 Hz
@@ -82,7 +81,7 @@ def build(body=None, hill=None):
 
     model = mujoco.MjModel.from_xml_string(mjcf(body, hill))
     data = mujoco.MjData(model)
-    rest = HipModel(body, hill).rest_state()
+    rest = BodyModel(body, hill).rest_state()
     data.qpos[:] = [rest[0], rest[2]]
     mujoco.mj_forward(model, data)
     return model, data
@@ -99,8 +98,8 @@ def run(schedule, body=None, hill=None):
     hill = HillParams() if hill is None else hill
     model, data = build(body, hill)
     names = [a[2:] for a in (model.actuator(k).name for k in range(model.nu))]
-    act_cols = [ACTUATORS.index(n) for n in names]  # schedule column of each MuJoCo actuator
-    leg_names = [m[2:] for m in MOTOR_NAMES]
+    act_cols = [HIP.actuators.index(n) for n in names]  # schedule column of each MuJoCo actuator
+    leg_names = [m[2:] for m in HIP.motor_names]
     ten = np.array([names.index(n) for n in leg_names])
     springlength = model.tendon_lengthspring[ten, 0].copy()
     n = int(round(schedule.duration / (TIMESTEP * STEPS_PER_SAMPLE))) + 1
@@ -122,7 +121,7 @@ def run(schedule, body=None, hill=None):
     wall = time.perf_counter() - start
     sensor = np.hstack([np.maximum(force, 0.0), length])
     meta = {"generator": "benchmarks.mujoco_peer", "mujoco": mujoco.__version__, "timestep": TIMESTEP}
-    return Recording(t, motor, sensor, MOTOR_NAMES, SENSOR_NAMES, meta), wall
+    return Recording(t, motor, sensor, HIP.motor_names, HIP.sensor_names, meta), wall
 
 
 if __name__ == "__main__":

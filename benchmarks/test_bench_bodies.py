@@ -4,7 +4,7 @@
 (:meth:`reflexlite.bodies.limb.Limb.rhs`, Hill muscles, one leg muscle
 active), 1,000 calls a round, for the six-muscle leg (two joints, six
 muscles and four externals) and the thesis's hip as a body (one joint, two
-muscles, two externals), next to :class:`reflexlite.model.HipModel`'s
+muscles, two externals), next to :class:`reflexlite.model.body_model.HipModel`'s
 right-hand side of both legs. ``MuJoCo leg``: the stepping loop of
 :mod:`mujoco_leg` per simulated second, next to the hip peer on Experiment
 1's schedule.
@@ -15,7 +15,7 @@ import pytest
 
 from reflexlite.bodies import hip_body, leg_body
 from reflexlite.expected import bind_laws, linearize
-from reflexlite.model import HipModel
+from reflexlite.model import BodyModel
 from reflexlite.muscles import HillParams
 
 
@@ -29,10 +29,10 @@ def limb_rhs(body, active):
 
 
 @pytest.mark.benchmark(group="right-hand side (bodies)")
-@pytest.mark.parametrize("case", ["leg limb", "hip limb", "HipModel both legs"])
+@pytest.mark.parametrize("case", ["leg limb", "hip limb", "BodyModel both legs"])
 def test_rhs_call(benchmark, case):
-    if case == "HipModel both legs":
-        model = HipModel()
+    if case == "BodyModel both legs":
+        model = BodyModel()
         a = np.zeros(8)
         a[0] = 2.0
         f, y = model.rhs(a), model.rest_state() + 0.01

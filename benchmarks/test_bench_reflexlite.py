@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from conftest import run
 
-from reflexlite import MOTOR_NAMES, SENSOR_NAMES, Recording, load_recording
+from reflexlite import HIP, Recording, load_recording
 from reflexlite.experiments import ExperimentConfig, experiment_2, reflex_test
 from reflexlite.learning.learner import ConnectivityLearner
-from reflexlite.model import HipModel
+from reflexlite.model import BodyModel
 from reflexlite.muscles import EccerobotParams
 from reflexlite.protocol import ProtocolParams, learning_schedule
 from reflexlite.simulation.simulate import simulate
@@ -35,7 +35,7 @@ def _solver(method, muscle="hill"):
 @pytest.mark.benchmark(group="right-hand side")
 @pytest.mark.parametrize("case", ["hill relaxed", "hill one active", "eccerobot relaxed", "eccerobot one active"])
 def test_rhs_call(benchmark, case):
-    model = HipModel(muscle=EccerobotParams()) if case.startswith("eccerobot") else HipModel()
+    model = BodyModel(muscle=EccerobotParams()) if case.startswith("eccerobot") else BodyModel()
     a = np.zeros(8)
     if case.endswith("active"):
         a[0] = 2.0
@@ -47,7 +47,7 @@ def test_rhs_call(benchmark, case):
 @pytest.mark.benchmark(group="learning stage")
 @pytest.mark.parametrize("method", METHODS, ids=_label)
 def test_exp1_learning_stage(benchmark, exp1_plan, method):
-    model = HipModel()
+    model = BodyModel()
     rec = run(benchmark, lambda: simulate(model, exp1_plan.schedule, **_solver(method)), rounds=5,
               simulated_s=exp1_plan.schedule.duration, model="hill", method=_label(method))
     benchmark.extra_info["nfev"] = rec.metadata["solver"]["nfev"]
@@ -57,7 +57,7 @@ def test_exp1_learning_stage(benchmark, exp1_plan, method):
 @pytest.mark.benchmark(group="learning stage")
 @pytest.mark.parametrize("method", METHODS, ids=_label)
 def test_exp3_learning_stage(benchmark, exp1_plan, method):
-    model = HipModel(muscle=EccerobotParams())
+    model = BodyModel(muscle=EccerobotParams())
     rec = run(benchmark, lambda: simulate(model, exp1_plan.schedule, **_solver(method, "eccerobot")), rounds=3,
               simulated_s=exp1_plan.schedule.duration, model="eccerobot", method=_label(method))
     benchmark.extra_info["nfev"] = rec.metadata["solver"]["nfev"]
@@ -65,7 +65,7 @@ def test_exp3_learning_stage(benchmark, exp1_plan, method):
 
 @pytest.fixture(scope="module")
 def exp1_recording(exp1_plan):
-    return simulate(HipModel(), exp1_plan.schedule)
+    return simulate(BodyModel(), exp1_plan.schedule)
 
 
 @pytest.mark.benchmark(group="learner")
@@ -109,7 +109,7 @@ DURATIONS = {100: 4, 300: 14, 1000: 48, 3000: 146}
 @pytest.mark.parametrize("target", sorted(DURATIONS))
 def test_scaling_duration(benchmark, target, method):
     plan = learning_schedule(ProtocolParams(n_smt=DURATIONS[target]), seed=0)
-    model = HipModel()
+    model = BodyModel()
     run(benchmark, lambda: simulate(model, plan.schedule, **_solver(method)), rounds=3 if target < 3000 else 2,
         simulated_s=plan.schedule.duration, target_s=target, method=_label(method))
 
@@ -117,7 +117,7 @@ def test_scaling_duration(benchmark, target, method):
 @pytest.mark.benchmark(group="scaling: channels")
 @pytest.mark.parametrize("extra", [(), ("kinematics", "external")], ids=["8 channels", "20 channels"])
 def test_scaling_channels(benchmark, exp1_plan, extra):
-    model = HipModel()
+    model = BodyModel()
     rec = run(benchmark, lambda: simulate(model, exp1_plan.schedule, extra=extra), rounds=3,
               simulated_s=exp1_plan.schedule.duration, extra=list(extra))
     benchmark.extra_info["channels"] = rec.sensor.shape[1]
@@ -127,7 +127,7 @@ def test_scaling_channels(benchmark, exp1_plan, extra):
 def big_csv(tmp_path_factory):
     rng = np.random.default_rng(0)
     n = 158_000
-    rec = Recording(np.arange(n) / 20.0, rng.normal(size=(n, 4)), rng.normal(size=(n, 8)), MOTOR_NAMES, SENSOR_NAMES)
+    rec = Recording(np.arange(n) / 20.0, rng.normal(size=(n, 4)), rng.normal(size=(n, 8)), HIP.motor_names, HIP.sensor_names)
     return rec.save(tmp_path_factory.mktemp("csv") / "rec.csv")
 
 

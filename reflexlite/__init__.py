@@ -11,7 +11,7 @@ Everything a user needs is importable from here::
 
 Modules, by role:
 
-- :mod:`reflexlite.body` -- the planar two-leg hip and its muscle geometry;
+- :mod:`reflexlite.bodies.hip` -- the planar two-leg hip and its muscle geometry;
 - :mod:`reflexlite.channels` -- its muscle, motor and sensor names and which stretches which;
 - :mod:`reflexlite.muscles` -- the Hill muscle, the ECCEROBOT actuator, a physiological muscle;
 - :mod:`reflexlite.bodies` -- any planar body: chains, muscle paths, limbs, the hip and the leg;
@@ -31,10 +31,9 @@ Modules, by role:
   command line (imported on use).
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-from .body import BodyParams, LegParams, lengthening_speed, moment_arm, path_length
-from .channels import HIP, Channels
+from ._version import __version__
+from .bodies import HIP, BodyParams, LegParams
+from .channels import Channels
 from .expected.thesis import ConnectivityCheck, check_connectivity
 from .experiments import (
     ExperimentConfig,
@@ -47,27 +46,16 @@ from .experiments import (
     run_experiment,
 )
 from .learning.learner import ConnectivityLearner
-from .model import MOTOR_NAMES, SENSOR_NAMES, HipModel
+from .model import BodyModel
 from .muscles import EccerobotParams, HillParams, PhysiologicalParams, muscle_params
 from .protocol import ProtocolParams, ProtocolPlan, learning_schedule, reflex_stimulus
-from .recording.files import load_recording
-from .recording.record import Recording
+from .recording import Recording, load_recording
 from .reflex import ReflexController
-from .simulation.schedule import ACTUATORS, EXTERNAL_ACTUATORS, LEG_ACTUATORS, Schedule
-from .simulation.simulate import simulate
-
-try:
-    __version__ = version("reflexlite")  # one source of truth: pyproject.toml
-except PackageNotFoundError:  # pragma: no cover - running from a source tree that is not installed
-    __version__ = "0+unknown"
+from .simulation import Schedule, simulate
 
 __all__ = [
-    "ACTUATORS",
-    "EXTERNAL_ACTUATORS",
     "HIP",
-    "LEG_ACTUATORS",
-    "MOTOR_NAMES",
-    "SENSOR_NAMES",
+    "BodyModel",
     "BodyParams",
     "Channels",
     "ConnectivityCheck",
@@ -76,7 +64,6 @@ __all__ = [
     "ExperimentConfig",
     "ExperimentResult",
     "HillParams",
-    "HipModel",
     "LegParams",
     "PhysiologicalParams",
     "ProtocolParams",
@@ -85,16 +72,14 @@ __all__ = [
     "ReflexController",
     "ReflexTest",
     "Schedule",
+    "__version__",
     "check_connectivity",
     "experiment_1",
     "experiment_2",
     "experiment_3",
     "learning_schedule",
-    "lengthening_speed",
     "load_recording",
-    "moment_arm",
     "muscle_params",
-    "path_length",
     "reflex_stimulus",
     "reflex_test",
     "run_experiment",

@@ -8,14 +8,9 @@ each leg muscle's *antagonist*, the external muscle that *stretches* it, the
 *limb* every muscle belongs to and a readable *label*. Code that needs a name
 asks the record (``channels.motor("RQ")``, ``channels.stretcher["RQ"]``)
 instead of slicing strings, so that a body with other muscles brings its own
-record: the model exposes its record as ``model.names``.
-
-:data:`HIP` is the thesis's two-leg hip: per leg (``R``, ``L``) a Quadriceps
-``Q`` and a Biceps femoris ``B``, antagonists of each other, and the
-external muscles Ext1 ``E1`` (in front: pulls the thigh forward, stretches
-the Biceps) and Ext2 ``E2`` (behind: pulls it back, stretches the
-Quadriceps). Its channel order is the thesis's: motors ``M_RQ, M_RB, M_LQ,
-M_LB``; sensors the four forces, then the four lengths.
+record: the model exposes its record as ``model.names``, a body builds it
+(:meth:`~reflexlite.bodies.planar.PlanarBody.channels`), and the thesis's
+hip's is :data:`reflexlite.bodies.hip.HIP`.
 
 Channel names are ``<kind>_<muscle>`` with the kind :data:`MOTOR`,
 :data:`FORCE` or :data:`LENGTH` (the recording format's convention:
@@ -26,8 +21,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from types import MappingProxyType
-
-from .body import EXTERNAL_MUSCLES, LEG_MUSCLES, SIDES
 
 #: Kind prefix of a motor channel (``M_RQ``).
 MOTOR = "M"
@@ -105,33 +98,6 @@ class Channels:  # dataclass fields: numpydoc ignore=PR02
         table = {self.motor(m): m for m in self.leg}
         table.update((f"{kind}_{m}", m) for m in names for kind in (FORCE, LENGTH))
         set_(self, "_by_channel", MappingProxyType(table))
-
-    @classmethod
-    def of_limbs(cls, limbs, leg, external, *, antagonist, stretcher, label):
-        """The record of a body whose limbs carry the same muscles, named ``<limb><muscle>``.
-
-        Parameters
-        ----------
-        limbs : sequence of str
-            Limb prefixes in channel order, e.g. ``("R", "L")``.
-        leg, external : sequence of str
-            One limb's leg and external muscles, e.g. ``("Q", "B")``.
-        antagonist, stretcher, label : mapping of str to str
-            The maps of one limb's muscles (``{"Q": "B", "B": "Q"}`` ...).
-
-        Returns
-        -------
-        Channels
-        """
-        def named(muscles):
-            return tuple(side + m for side in limbs for m in muscles)
-
-        def per_limb(mapping, prefix_values):
-            return {side + m: (side + v if prefix_values else v)
-                    for side in limbs for m, v in mapping.items()}
-
-        return cls(named(leg), named(external), per_limb(antagonist, True), per_limb(stretcher, True),
-                   {side + m: side for side in limbs for m in (*leg, *external)}, per_limb(label, False))
 
     def __hash__(self):
         return hash((self.leg, self.external, *(tuple(sorted(getattr(self, n).items()))
@@ -289,15 +255,3 @@ class Channels:  # dataclass fields: numpydoc ignore=PR02
         if muscle not in self.leg and muscle not in self.external:
             raise ValueError(f"muscle must be one of {', '.join(self.actuators)}, got {muscle!r}")
         return muscle
-
-
-#: The thesis's two-leg hip (the default body).
-HIP = Channels.of_limbs(
-    SIDES, LEG_MUSCLES, EXTERNAL_MUSCLES,
-    antagonist={"Q": "B", "B": "Q"},
-    stretcher={"Q": "E2", "B": "E1"},  # Ext2 behind the thigh stretches the Quadriceps, Ext1 the Biceps
-    label={"Q": "Quadriceps Femoris", "B": "Biceps Femoris", "E1": "Ext1", "E2": "Ext2"},
-)
-
-#: The hip's leg muscle -> its antagonist (``HIP.antagonist``).
-ANTAGONIST = HIP.antagonist

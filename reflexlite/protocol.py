@@ -59,7 +59,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import _validate as check
-from .channels import HIP, Channels
+from .bodies.hip import HIP
+from .channels import Channels
 from .simulation.schedule import Schedule
 
 #: Where a perturbation may start in its slot (see the module docstring).

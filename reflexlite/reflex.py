@@ -57,7 +57,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _validate as check
-from .channels import FORCE, HIP, LENGTH
+from .bodies.hip import HIP
+from .channels import FORCE, LENGTH
 
 #: Readings of the units of eq. 9, see the module docstring.
 Q_UNITS = ("per-sample", "si")

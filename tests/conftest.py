@@ -19,11 +19,11 @@ if os.environ.get("CI"):
 @pytest.fixture(scope="session")
 def short_recording(tmp_path_factory):
     """A folder with a short learning stage (8 twitches, Hill muscles) as rec.npz and rec.csv."""
-    from reflexlite import HipModel, simulate
+    from reflexlite import BodyModel, simulate
     from reflexlite.protocol import ProtocolParams, learning_schedule
 
     plan = learning_schedule(ProtocolParams(n_smt=8, smt_wait=10.0), seed=3)
-    rec = simulate(HipModel(), plan.schedule)
+    rec = simulate(BodyModel(), plan.schedule)
     folder = tmp_path_factory.mktemp("rec")
     rec.save(folder / "rec.npz")
     rec.save(folder / "rec.csv")

@@ -1,9 +1,11 @@
 """The hip model of reflexlite 99cd07a, frozen: the oracle the body model's hip is checked against.
 
-Before issue 13 phase 2 the hip was its own model (``reflexlite.model.HipModel``,
-written for one hinge per leg); it is now an instance of the general body
-model. This copy of that code, unchanged but for its name and imports, is
-what ``tests/test_model_hip.py`` compares the new one with, bit for bit.
+The hip was once its own model, written for one hinge per leg, with its
+straight-path geometry in closed form; it is now an instance of the general
+body model. This copy of that code and geometry, unchanged but for its names
+and imports, is what ``tests/test_bodies_hip.py`` compares the body model
+with, bit for bit; the other tests use its geometry as an independent
+reference for the hip's paths.
 """
 
 import json
@@ -13,10 +15,128 @@ from dataclasses import asdict
 import numpy as np
 from scipy.optimize import brentq
 
-from reflexlite.body import SIDES, BodyParams, path_law, path_length
-from reflexlite.channels import HIP
+from reflexlite.bodies.hip import HIP, SIDES, BodyParams
 from reflexlite.muscles import MUSCLE_MODELS, HillParams
-from reflexlite.simulation.schedule import ACTUATORS, LEG_ACTUATORS
+
+# -- the hip's straight-path geometry, in closed form ----------------------------------
+
+
+def path_law(origin, insertion):
+    """The geometry of one straight-line muscle path, as a function of the hip angle.
+
+    The one implementation of the path geometry: the right-hand side calls
+    the returned function for every muscle at every evaluation, and
+    :func:`path_length`, :func:`lengthening_speed` and :func:`moment_arm`
+    call it on arrays.
+
+    Parameters
+    ----------
+    origin : (float, float)
+        World point ``(ox, oy)`` where the muscle starts.
+    insertion : (float, float)
+        Thigh point ``(u, v)`` where it ends.
+
+    Returns
+    -------
+    callable
+        ``path(cos_q, sin_q) -> (length, dlength_dq)`` in m and m/rad, for
+        floats or arrays.
+    """
+    (ox, oy), (u, v) = origin, insertion
+    # The squared length |u f + v d - o|^2 (f = (cos q, sin q), d = (sin q, -cos q)) is
+    # a + b cos q + e sin q: half the operations of forming the vector, on the hot path
+    # (the cancellation in a costs under one digit for the hip's paths, a/length^2 < 10)
+    a, b, e = u * u + v * v + ox * ox + oy * oy, 2.0 * (oy * v - ox * u), -2.0 * (ox * v + oy * u)
+
+    def path(cos_q, sin_q):
+        length = (a + b * cos_q + e * sin_q) ** 0.5
+        return length, (e * cos_q - b * sin_q) / (length + length)
+
+    return path
+
+
+def _path(origin, insertion, q):
+    q = np.asarray(q, dtype=float)
+    return path_law(origin, insertion)(np.cos(q), np.sin(q))
+
+
+def insertion_position(insertion, q):
+    """World position of a thigh point at hip angle ``q``.
+
+    Parameters
+    ----------
+    insertion : (float, float)
+        Thigh coordinates ``(u, v)`` of the point in metres.
+    q : float or array_like
+        Hip angle in radians.
+
+    Returns
+    -------
+    x, y : float or ndarray
+        World coordinates in metres.
+    """
+    u, v = insertion
+    c, s = np.cos(q), np.sin(q)
+    return u * c + v * s, u * s - v * c
+
+
+def path_length(origin, insertion, q):
+    """Length of a straight-line muscle path, in metres.
+
+    Parameters
+    ----------
+    origin : (float, float)
+        World point (relative to the hip) where the muscle starts.
+    insertion : (float, float)
+        Thigh point ``(u, v)`` where it ends.
+    q : float or array_like
+        Hip angle in radians.
+
+    Returns
+    -------
+    float or ndarray
+        The length, shaped like ``q``.
+    """
+    return _path(origin, insertion, q)[0]
+
+
+def lengthening_speed(origin, insertion, q, dq):
+    """Rate of change of the path length, in m/s (positive when lengthening).
+
+    Parameters
+    ----------
+    origin, insertion : (float, float)
+        As for :func:`path_length`.
+    q, dq : float or array_like
+        Hip angle (rad) and angular velocity (rad/s).
+
+    Returns
+    -------
+    float or ndarray
+        The lengthening speed, shaped like ``q`` and ``dq`` broadcast.
+    """
+    return _path(origin, insertion, q)[1] * np.asarray(dq, dtype=float)
+
+
+def moment_arm(origin, insertion, q):
+    """Moment arm ``-d(length)/dq`` in metres.
+
+    Positive when the muscle's pull flexes the hip (raises ``q``), so a force
+    ``F`` applies the hip torque ``F * moment_arm``.
+
+    Parameters
+    ----------
+    origin, insertion : (float, float)
+        As for :func:`path_length`.
+    q : float or array_like
+        Hip angle in radians.
+
+    Returns
+    -------
+    float or ndarray
+        The moment arm, shaped like ``q``.
+    """
+    return -_path(origin, insertion, q)[1]
 
 
 class _Muscle:
@@ -45,7 +165,7 @@ class OracleHipModel:
     ----------
     names : Channels
         The names of the model's muscles, motors and sensors and which
-        muscle stretches which (:data:`reflexlite.channels.HIP`).
+        muscle stretches which (:data:`reflexlite.bodies.hip.HIP`).
 
     Notes
     -----
@@ -55,7 +175,7 @@ class OracleHipModel:
     ``pretension`` there with the spool at ``phi = 0``.
     """
 
-    # The hip's channel names (a class attribute: every HipModel has this body's names).
+    # The hip's channel names (a class attribute: every BodyModel has this body's names).
     names = HIP
 
     def __init__(self, body=None, muscle=None, external=None):
@@ -96,10 +216,10 @@ class OracleHipModel:
             for m in leg.muscle_names():
                 name = side + m
                 origin, insertion = leg.attachments(m)
-                params = self.muscle if name in LEG_ACTUATORS else self.external
+                params = self.muscle if name in HIP.leg else self.external
                 law = params.bind(float(path_length(origin, insertion, 0.0)))
                 path = path_law(origin, insertion)
-                muscles.append(_Muscle(name, leg_index, ACTUATORS.index(name), path, law, offset))
+                muscles.append(_Muscle(name, leg_index, HIP.actuators.index(name), path, law, offset))
                 offset += law.n_states
         return tuple(muscles), offset
 
@@ -129,19 +249,19 @@ class OracleHipModel:
         return json.loads(json.dumps(summary))  # tuples become lists, as in a saved file
 
     def __repr__(self):
-        return f"HipModel(muscle={self.muscle_name!r}, n_states={self.n_states})"
+        return f"BodyModel(muscle={self.muscle_name!r}, n_states={self.n_states})"
 
     # -- dynamics -----------------------------------------------------------------------
 
     def _activations(self, activation, samples=None):
         # a list of 8 floats, or with samples=T also an (8, T) array (one column per sample)
         a = np.asarray(activation, dtype=float)
-        if a.shape != (len(ACTUATORS),) and (samples is None or a.shape != (len(ACTUATORS), samples)):
-            n = len(ACTUATORS)
+        if a.shape != (len(HIP.actuators),) and (samples is None or a.shape != (len(HIP.actuators), samples)):
+            n = len(HIP.actuators)
             shapes = f"({n},)" + ("" if samples is None else f" or ({n}, {samples})")
             raise ValueError(
                 f"activation must have shape {shapes} (one value per muscle: "
-                f"{', '.join(ACTUATORS)}), got {a.shape}"
+                f"{', '.join(HIP.actuators)}), got {a.shape}"
             )
         if not np.all(np.isfinite(a)):
             raise ValueError(f"activation must be finite, got {a}")
@@ -164,7 +284,7 @@ class OracleHipModel:
         Parameters
         ----------
         activation : array_like, shape (8,)
-            Activations in :data:`~reflexlite.simulation.schedule.ACTUATORS` order.
+            Activations in :data:`~reflexlite.bodies.hip.ACTUATORS` order.
 
         Returns
         -------
@@ -271,7 +391,7 @@ class OracleHipModel:
         q : float
             Hip angle in rad.
         activation : array_like, shape (8,)
-            Activations in :data:`~reflexlite.simulation.schedule.ACTUATORS` order.
+            Activations in :data:`~reflexlite.bodies.hip.ACTUATORS` order.
 
         Returns
         -------
@@ -308,7 +428,7 @@ class OracleHipModel:
         -------
         ndarray, shape (n_states,)
         """
-        a = np.zeros(len(ACTUATORS)) if activation is None else activation
+        a = np.zeros(len(HIP.actuators)) if activation is None else activation
         y = self._resting()
         for i, side in enumerate(SIDES):
             lo, hi = self.static_torque(side, -bracket, a), self.static_torque(side, bracket, a)

@@ -8,15 +8,15 @@ import warnings
 
 import numpy as np
 import pytest
+from hip_oracle import insertion_position
 from PIL import Image
 
-from reflexlite import HipModel, Recording, Schedule, simulate
-from reflexlite.body import insertion_position
+from reflexlite import BodyModel, Recording, Schedule, simulate
+from reflexlite.bodies.hip import HIP
 from reflexlite.figures import player
 from reflexlite.figures.animation import animate
-from reflexlite.figures.pose import HipLayout, LimbPose
+from reflexlite.figures.pose import BodyLayout, LimbPose
 from reflexlite.learning.learner import ConnectivityLearner
-from reflexlite.model import SENSOR_NAMES
 from reflexlite.protocol import ProtocolParams, learning_schedule
 
 
@@ -24,19 +24,19 @@ from reflexlite.protocol import ProtocolParams, learning_schedule
 def twitch():
     """One strong twitch of the right Quadriceps and one of the left Biceps, with the hip angles."""
     schedule = Schedule.from_segments([(0.5, {}), (0.5, {"RQ": 2.0}), (1.0, {}), (0.5, {"LB": 2.0}), (1.5, {})])
-    return simulate(HipModel(), schedule, extra=("kinematics", "external"))
+    return simulate(BodyModel(), schedule, extra=("kinematics", "external"))
 
 
 @pytest.fixture(scope="module")
 def learning():
     """A short learning stage (5 s of noise, 6 twitches) with the hip angles recorded."""
     plan = learning_schedule(ProtocolParams(noise_duration=5.0, settle=2.0, n_smt=6, smt_wait=4.0), seed=2)
-    return plan, simulate(HipModel(), plan.schedule, extra=("kinematics",))
+    return plan, simulate(BodyModel(), plan.schedule, extra=("kinematics",))
 
 
 def test_drawn_leg_matches_the_geometry_at_the_recorded_angle(twitch):
     anim = animate(twitch, fps=20)
-    body = HipModel().body
+    body = BodyModel().body_params
     assert anim.n_frames == twitch.n_samples  # 20 fps in real time: one frame per sample
     q_r, q_l = twitch.channel("q_R"), twitch.channel("q_L")
     assert np.ptp(q_r) > 0.1 and np.ptp(q_l) > 0.1  # the legs really move
@@ -77,7 +77,7 @@ def test_muscle_width_follows_force_and_colour_activation(twitch):
 
 def test_angles_recovered_from_the_lengths(twitch):
     without = twitch.select(sensors=[n for n in twitch.sensor_names if not n.startswith(("q_", "dq_"))])
-    recovered = HipLayout.from_metadata(without.metadata).recover_angles(without)
+    recovered = BodyLayout.from_metadata(without.metadata).recover_angles(without)
     np.testing.assert_allclose(recovered["q_R"], twitch.channel("q_R"), atol=1e-9)
     np.testing.assert_allclose(recovered["q_L"], twitch.channel("q_L"), atol=1e-9)
     a, b = animate(twitch, fps=20), animate(without, fps=20)
@@ -103,7 +103,7 @@ def test_matrix_grows_twitch_by_twitch_into_the_full_fit(learning):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         anim = animate(rec, times=times, learner=learner, rest_until=plan.rest_until)
-        thesis = rec.select(sensors=list(SENSOR_NAMES))  # the angles are not the learner's sensors
+        thesis = rec.select(sensors=list(HIP.sensor_names))  # the angles are not the learner's sensors
         full = ConnectivityLearner(threshold=0.05, max_lag=5).fit(thesis, rest_until=plan.rest_until).Q_
         np.testing.assert_array_equal(anim.matrix(len(times) - 1), full)
         assert not anim.matrix(0).any()  # before the first twitch nothing is learned
@@ -243,9 +243,9 @@ def test_the_eccerobot_body_animates_too():
     from reflexlite import EccerobotParams
 
     schedule = Schedule.from_segments([(0.5, {}), (0.5, {"RB": 2.0}), (1.0, {})])
-    rec = simulate(HipModel(muscle=EccerobotParams()), schedule, extra=("kinematics",))
+    rec = simulate(BodyModel(muscle=EccerobotParams()), schedule, extra=("kinematics",))
     assert np.ptp(rec.channel("q_R")) > 1e-3  # the geared actuator moves the leg only a little
-    without = rec.select(sensors=list(SENSOR_NAMES))  # the learning stage's channels only
+    without = rec.select(sensors=list(HIP.sensor_names))  # the learning stage's channels only
     anim = animate(without, fps=20)
     for k in (0, 15, 30):
         tip = anim.pose(k, limb="R").chain[-1]

@@ -8,8 +8,7 @@ from reflexlite.bodies import leg_body
 from reflexlite.bodies.paths import path_length
 from reflexlite.cli import main
 from reflexlite.figures.animation import animate
-from reflexlite.figures.chain_pose import ChainLayout, layout_from_metadata
-from reflexlite.figures.pose import HipLayout
+from reflexlite.figures.pose import BodyLayout, layout_from_metadata
 from reflexlite.model import BodyModel
 from reflexlite.muscles import HillParams
 from reflexlite.simulation.schedule import Schedule
@@ -26,14 +25,14 @@ def leg_twitch():
 
 def test_the_recorded_leg_brings_its_own_layout(leg_twitch):
     layout = layout_from_metadata(leg_twitch.metadata)
-    assert isinstance(layout, ChainLayout) and layout.limbs == ("R", "L")
+    assert isinstance(layout, BodyLayout) and layout.limbs == ("R", "L")
     assert layout.angle_channels("R") == ("q_Rhip", "q_Rknee")
     assert all(c in leg_twitch.sensor_names for c in layout.angle_channels("L"))
     assert layout.muscles("R")[:6] == ("RHF", "RHE", "RKE", "RKF", "RRF", "RHAM")
-    from reflexlite import HipModel
+    from reflexlite import BodyModel
 
-    hip = simulate(HipModel(), Schedule.constant(0.5))
-    assert isinstance(layout_from_metadata(hip.metadata), HipLayout)  # the hip keeps its own
+    hip = simulate(BodyModel(), Schedule.constant(0.5))
+    assert isinstance(layout_from_metadata(hip.metadata), BodyLayout)
     assert layout_from_metadata({}) is None
     with pytest.raises(ValueError, match="limb"):
         layout.pose("X", [0.0, 0.0])

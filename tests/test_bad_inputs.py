@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reflexlite import HipModel, Recording, Schedule, load_recording, simulate
+from reflexlite import BodyModel, Recording, Schedule, load_recording, simulate
 from reflexlite.cli import main
 from reflexlite.learning.learner import ConnectivityLearner
 from reflexlite.protocol import ProtocolParams, learning_schedule
@@ -31,7 +31,7 @@ pd = pytest.importorskip("pandas")
 @pytest.fixture(scope="module")
 def base():
     plan = learning_schedule(ProtocolParams(n_smt=8, smt_wait=10.0), seed=3)
-    return simulate(HipModel(), plan.schedule)
+    return simulate(BodyModel(), plan.schedule)
 
 
 def _csv(rec, columns=None, **changes):
@@ -269,7 +269,7 @@ def _recording(**changes):
 
 def _fit_with(extra_column, values):
     plan = learning_schedule(ProtocolParams(n_smt=4, smt_wait=5.0), seed=1)
-    rec = simulate(HipModel(), plan.schedule)
+    rec = simulate(BodyModel(), plan.schedule)
     sensor = np.column_stack([rec.sensor, values(rec)])
     rec = Recording(rec.time, rec.motor, sensor, rec.motor_names, [*rec.sensor_names, extra_column])
     ConnectivityLearner().fit(rec)
@@ -286,10 +286,10 @@ API_CASES = [
     ("LegParams(length=1e308)", lambda: __import__("reflexlite").LegParams(length=1e308), "inertia overflows"),
     ("LegParams huge com", lambda: __import__("reflexlite").LegParams(com_distance=1e200, inertia=1.0),
      "com_distance^2 overflows"),
-    ("simulate a 1e9 s schedule", lambda: simulate(HipModel(), Schedule.constant(1e9)), "samples (at most"),
-    ("simulate extra as a string", lambda: simulate(HipModel(), Schedule.constant(0.1), extra="kinematics"),
+    ("simulate a 1e9 s schedule", lambda: simulate(BodyModel(), Schedule.constant(1e9)), "samples (at most"),
+    ("simulate extra as a string", lambda: simulate(BodyModel(), Schedule.constant(0.1), extra="kinematics"),
      "the string 'kinematics'"),
-    ("simulate progress not callable", lambda: simulate(HipModel(), Schedule.constant(0.1), progress=3),
+    ("simulate progress not callable", lambda: simulate(BodyModel(), Schedule.constant(0.1), progress=3),
      "progress must be callable"),
     ("ExperimentConfig(method='Euler')",
      lambda: __import__("reflexlite.experiments.run").experiments.ExperimentConfig(method="Euler"), "'Euler'"),

@@ -5,18 +5,18 @@ import pytest
 
 from reflexlite.bodies import assembly
 from reflexlite.bodies.paths import angle_law
-from reflexlite.model import HipModel
+from reflexlite.model import BodyModel
 from reflexlite.muscles import EccerobotParams, HillParams
 
 
 def _hip_parts(muscle, activation):
-    model = HipModel(muscle=muscle)
+    model = BodyModel(muscle=muscle)
     lm = model._limbs[0]
     a = model._activations(activation)
     kernels = [m.law.kernel(a[m.column], m.local) for m in lm.muscles]
     limb = lm.limb
     laws = [angle_law(p, limb.chain) for _, p in limb.muscles + limb.externals]
-    (gs,), (h,) = (model.planar.gravity * s for s in limb.chain.first_moments), limb.chain.joint_inertias
+    (gs,), (h,) = (model.body.gravity * s for s in limb.chain.first_moments), limb.chain.joint_inertias
     return model, lm, tuple(zip(laws, kernels)), (gs, limb.chain.joints[0].damping, 1.0 / h)
 
 

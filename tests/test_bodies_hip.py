@@ -1,15 +1,15 @@
-"""The thesis's hip as an instance of the planar body: the same dynamics as HipModel."""
+"""The thesis's hip as an instance of the planar body: the same dynamics as BodyModel."""
 
 from dataclasses import replace
 
 import numpy as np
 import pytest
+from hip_oracle import path_length
 
 from reflexlite.bodies import hip_body
-from reflexlite.body import BodyParams, LegParams, path_length
-from reflexlite.model import HipModel
+from reflexlite.bodies.hip import HIP, BodyParams, LegParams
+from reflexlite.model import BodyModel
 from reflexlite.muscles import EccerobotParams, HillParams
-from reflexlite.simulation.schedule import ACTUATORS, EXTERNAL_ACTUATORS, LEG_ACTUATORS
 
 
 def limb_rhs(body, model, side, activation):
@@ -17,7 +17,7 @@ def limb_rhs(body, model, side, activation):
     limb = body.limb(side)
     hanging = limb.hanging_lengths(body.gravity)
     kernels, index, offset = [], [f"q_{side}", f"dq_{side}"], 2
-    a = dict(zip(ACTUATORS, activation))
+    a = dict(zip(HIP.actuators, activation))
     for m in limb.all_names:
         params = model.muscle if m in limb.muscle_names else model.external
         law = params.bind(hanging[m])
@@ -45,7 +45,7 @@ MUSCLES = {"hill": HillParams(), "hill-hyperbolic": HillParams(force_velocity="h
 @pytest.mark.parametrize("muscle_name", list(MUSCLES))
 def test_limb_right_hand_sides_are_the_hip_models_bit_for_bit(body_name, muscle_name):
     params = BODIES[body_name]
-    model = HipModel(params, MUSCLES[muscle_name])
+    model = BodyModel(params, MUSCLES[muscle_name])
     body = hip_body(params)
     rng = np.random.default_rng(5)
     for trial in range(40):
@@ -66,9 +66,9 @@ def test_limb_right_hand_sides_are_the_hip_models_bit_for_bit(body_name, muscle_
 
 def test_hip_names_and_lengths_are_the_hip_models():
     body = hip_body()
-    assert body.leg_actuators() == LEG_ACTUATORS
-    assert body.external_actuators() == EXTERNAL_ACTUATORS
-    assert body.actuators() == ACTUATORS
+    assert body.leg_actuators() == HIP.leg
+    assert body.external_actuators() == HIP.external
+    assert body.actuators() == HIP.actuators
     assert body.split("LE2") == ("L", "E2")
     leg = BodyParams().right
     hanging = body.limb("R").hanging_lengths(body.gravity)
@@ -96,7 +96,7 @@ def test_bad_input_is_rejected():
 
 @pytest.mark.parametrize("muscle_name", list(MUSCLES))
 def test_limb_sensors_are_the_hip_models_bit_for_bit(muscle_name):
-    model = HipModel(BODIES["asymmetric"], MUSCLES[muscle_name])
+    model = BodyModel(BODIES["asymmetric"], MUSCLES[muscle_name])
     body = hip_body(BODIES["asymmetric"])
     rng = np.random.default_rng(6)
     states = model.rest_state()[:, None] + rng.normal(0, 0.5, (model.n_states, 200)) * np.where(
@@ -111,6 +111,6 @@ def test_limb_sensors_are_the_hip_models_bit_for_bit(muscle_name):
         for m in limb.muscle_names:
             law = model.muscle.bind(hanging[m])
             offset = model.state_names.index(f"{law.state_names[0]}_{side}{m}") if law.state_names else 0
-            force = law.force(activation[ACTUATORS.index(side + m)], lengths[m], speeds[m], states, offset)
+            force = law.force(activation[HIP.actuators.index(side + m)], lengths[m], speeds[m], states, offset)
             np.testing.assert_array_equal(lengths[m], want[f"L_{side}{m}"])
             np.testing.assert_array_equal(force * np.ones(200), want[f"F_{side}{m}"])

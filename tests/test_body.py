@@ -2,10 +2,11 @@
 
 import numpy as np
 import pytest
+from hip_oracle import lengthening_speed, moment_arm, path_length
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from reflexlite.body import BodyParams, LegParams, lengthening_speed, moment_arm, path_length
+from reflexlite.bodies.hip import BodyParams, LegParams
 
 LEG = LegParams()
 MUSCLES = LEG.muscle_names()

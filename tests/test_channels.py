@@ -4,8 +4,9 @@ import pickle
 
 import pytest
 
-from reflexlite import HipModel
-from reflexlite.channels import ANTAGONIST, HIP, Channels
+from reflexlite import BodyModel
+from reflexlite.bodies.hip import HIP
+from reflexlite.channels import Channels
 from reflexlite.expected.thesis import check_connectivity, expected_signs
 from reflexlite.protocol import reflex_stimulus
 
@@ -14,9 +15,9 @@ def test_the_hip_has_the_thesis_channel_order():
     assert HIP.leg == ("RQ", "RB", "LQ", "LB") and HIP.external == ("RE1", "RE2", "LE1", "LE2")
     assert HIP.motor_names == ("M_RQ", "M_RB", "M_LQ", "M_LB")
     assert HIP.sensor_names == ("F_RQ", "F_RB", "F_LQ", "F_LB", "L_RQ", "L_RB", "L_LQ", "L_LB")
-    assert dict(ANTAGONIST) == {"RQ": "RB", "RB": "RQ", "LQ": "LB", "LB": "LQ"}
+    assert dict(HIP.antagonist) == {"RQ": "RB", "RB": "RQ", "LQ": "LB", "LB": "LQ"}
     assert dict(HIP.stretcher) == {"RQ": "RE2", "RB": "RE1", "LQ": "LE2", "LB": "LE1"}
-    assert HipModel().names is HIP
+    assert BodyModel().names is HIP
 
 
 def test_the_stretcher_map_is_the_geometry():
@@ -24,7 +25,7 @@ def test_the_stretcher_map_is_the_geometry():
     from reflexlite import simulate
 
     for muscle in HIP.leg:
-        rec = simulate(HipModel(), reflex_stimulus(muscle))
+        rec = simulate(BodyModel(), reflex_stimulus(muscle))
         length = rec.channel(HIP.length(muscle))
         assert length.max() > length[0] + 0.005, muscle
         assert reflex_stimulus(muscle).column(HIP.stretcher[muscle]).max() > 0
@@ -49,9 +50,21 @@ def test_the_record_is_immutable_hashable_and_pickles():
     assert same == HIP and hash(same) == hash(HIP) and same.muscle_of("L_RQ") == "RQ"
 
 
+def of_limbs(limbs, leg, external, *, antagonist, stretcher, label):
+    """A record whose limbs carry the same muscles, named ``<limb><muscle>``."""
+    def named(muscles):
+        return tuple(side + m for side in limbs for m in muscles)
+
+    def per_limb(mapping, prefix_values):
+        return {side + m: (side + v if prefix_values else v) for side in limbs for m, v in mapping.items()}
+
+    return Channels(named(leg), named(external), per_limb(antagonist, True), per_limb(stretcher, True),
+                    {side + m: side for side in limbs for m in (*leg, *external)}, per_limb(label, False))
+
+
 def knee_leg():
     """A two-joint, six-muscle leg per side (issue 13's body), named as that body will name them."""
-    return Channels.of_limbs(
+    return of_limbs(
         ("R", "L"), ("HF", "HE", "KF", "KE", "HAM", "RF"), ("E1", "E2"),
         antagonist={"HF": "HE", "HE": "HF", "KF": "KE", "KE": "KF", "HAM": "RF", "RF": "HAM"},
         stretcher={"HF": "E1", "HE": "E2", "KF": "E1", "KE": "E2", "HAM": "E1", "RF": "E2"},
@@ -83,6 +96,6 @@ def test_inconsistent_records_are_rejected(kwargs, message):
     maps = {"antagonist": {"Q": "B", "B": "Q"}, "stretcher": {"Q": "E2", "B": "E1"},
             "label": {"Q": "a", "B": "b", "E1": "c", "E2": "d"}}
     with pytest.raises(ValueError, match=message):
-        Channels.of_limbs(("R",), ("Q", "B"), ("E1", "E2"), **{**maps, **kwargs})
+        of_limbs(("R",), ("Q", "B"), ("E1", "E2"), **{**maps, **kwargs})
     with pytest.raises(ValueError, match="distinct"):
         Channels(("RQ", "RQ"), (), {}, {}, {}, {})

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from reflexlite import HipModel, Schedule, simulate
+from reflexlite import BodyModel, Schedule, simulate
 from reflexlite.cli import main
 from reflexlite.figures import player
 
@@ -13,7 +13,7 @@ from reflexlite.figures import player
 def recordings(tmp_path_factory):
     folder = tmp_path_factory.mktemp("anim")
     schedule = Schedule.from_segments([(0.5, {}), (0.5, {"RQ": 2.0}), (2.0, {})])
-    rec = simulate(HipModel(), schedule, extra=("kinematics",))
+    rec = simulate(BodyModel(), schedule, extra=("kinematics",))
     rec.save(folder / "twitch.npz")
     rec.select(sensors=["F_RQ", "F_RB"]).save(folder / "no_angles.npz")
     rec.save(folder / "twitch.csv")  # no metadata: the default body, with a warning

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from reflexlite import HipModel, simulate
+from reflexlite import BodyModel, simulate
 from reflexlite.cli import main
 from reflexlite.protocol import ProtocolParams, learning_schedule
 
@@ -16,7 +16,7 @@ COUNTEREXAMPLE = Path(__file__).parent / "data" / "mujoco_hip_after_seed0.csv"
 def hill_recording(tmp_path_factory):
     plan = learning_schedule(ProtocolParams(n_smt=8, smt_wait=10.0), seed=3)
     path = tmp_path_factory.mktemp("rec") / "hill.npz"
-    simulate(HipModel(), plan.schedule).save(path)
+    simulate(BodyModel(), plan.schedule).save(path)
     return path
 
 

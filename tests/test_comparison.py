@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reflexlite import HipModel, simulate
+from reflexlite import BodyModel, simulate
 from reflexlite.experiments import ExperimentConfig
 from reflexlite.protocol import ProtocolParams, learning_schedule
 from reflexlite.recording.files import load_recording
@@ -18,7 +18,7 @@ DATA = Path(__file__).parent / "data"
 @pytest.fixture(scope="module")
 def hill():
     plan = learning_schedule(ProtocolParams(n_smt=12), seed=0)
-    return simulate(HipModel(), plan.schedule)
+    return simulate(BodyModel(), plan.schedule)
 
 
 def test_delayed_shifts_every_sensor(hill):

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from reflexlite import load_recording
 from reflexlite.bodies import leg_body
-from reflexlite.model import BodyModel, HipModel
+from reflexlite.model import BodyModel
 from reflexlite.muscles import EccerobotParams
 from reflexlite.simulation.integrators import METHODS
 from reflexlite.simulation.schedule import Schedule
@@ -154,7 +154,7 @@ def check_paths(model, schedule, controller, bounds=None, reference=True, **tole
 @given(seed=st.integers(0, 2**31 - 1), kind=st.sampled_from(KINDS), total=st.floats(0.2, 1.5))
 @example(seed=33683974, kind="period5", total=1.1)  # 2.2e-7 m: broke the old fixed 2e-7 m bound
 def test_hill_hip_closed_loop_paths_agree(seed, kind, total):
-    model = HipModel()
+    model = BodyModel()
     schedule = random_schedule(np.random.default_rng(seed), model, total)
     check_paths(model, schedule, index_controller(kind, 4, seed))
 
@@ -175,7 +175,7 @@ def test_eccerobot_hip_closed_loop_paths_agree(kind):
     # One fixed example (no search), so fixed bounds, tighter than solver_bounds would give: the
     # stiff drive train at its default tolerances (1e-6 rad/s on the spool speeds) measured
     # 1.1e-4 N and 3e-9 m here; a wrong path is off by newtons and millimetres.
-    model = HipModel(muscle=EccerobotParams())
+    model = BodyModel(muscle=EccerobotParams())
     schedule = random_schedule(np.random.default_rng(7), model, 0.5)
     check_paths(model, schedule, index_controller(kind, 4, 3), bounds=(2e-4, 1e-8), reference=False)
 
@@ -189,7 +189,7 @@ def test_progress_ends_at_a_duration_one_ulp_off_the_grid(durations, grid):
     for limbs in ("joint", "separate"):
         for controller in (None, lambda t, s: [0.0, 0.5, 0.0, 0.0]):
             reports = []
-            simulate(HipModel(), schedule, controller=controller, limbs=limbs,
+            simulate(BodyModel(), schedule, controller=controller, limbs=limbs,
                      progress=lambda t, d: reports.append((t, d)))
             assert reports[-1] == (schedule.duration, schedule.duration), (limbs, controller, reports[-1])
 
@@ -199,15 +199,15 @@ def test_progress_ends_at_a_duration_one_ulp_off_the_grid(durations, grid):
 
 @pytest.mark.parametrize("method", sorted(METHODS))
 def test_only_an_integrator_that_copies_gets_a_reused_buffer(method, monkeypatch):
-    model = HipModel()
+    model = BodyModel()
     asked = []
-    limb_rhs = HipModel.limb_rhs
+    limb_rhs = BodyModel.limb_rhs
 
     def spy(self, limb, activation, *, reuse=False):
         asked.append(reuse)
         return limb_rhs(self, limb, activation, reuse=reuse)
 
-    monkeypatch.setattr(HipModel, "limb_rhs", spy)
+    monkeypatch.setattr(BodyModel, "limb_rhs", spy)
     schedule = Schedule.from_segments([(0.2, {}), (0.2, {"RE1": 1.0})])
     simulate(model, schedule, method=method, limbs="separate")
     simulate(model, schedule, method=method, limbs="separate", controller=lambda t, s: [0.0, 0.0, t, 0.0])
@@ -216,7 +216,7 @@ def test_only_an_integrator_that_copies_gets_a_reused_buffer(method, monkeypatch
 
 @pytest.mark.parametrize("body", ["hip", "leg"])
 def test_reused_buffer_changes_no_bit_in_closed_loop(body, monkeypatch):
-    model = HipModel() if body == "hip" else BodyModel(leg_body())
+    model = BodyModel() if body == "hip" else BodyModel(leg_body())
     n = len(model.names.leg)
     schedule = random_schedule(np.random.default_rng(11), model, 1.0)
     controller = index_controller("period3", n, 5)
@@ -231,7 +231,7 @@ def test_reused_buffer_changes_no_bit_in_closed_loop(body, monkeypatch):
 @given(st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4), st.integers(0, 1),
        st.lists(st.floats(0.0, 2.0), min_size=8, max_size=8))
 def test_reused_buffer_holds_the_fresh_derivative(y, limb, activation):
-    model = HipModel()
+    model = BodyModel()
     f, g = model.limb_rhs(limb, activation, reuse=True), model.limb_rhs(limb, activation)
     first = f(0.0, np.array(y)).copy()
     np.testing.assert_array_equal(first, g(0.0, np.array(y)))
@@ -242,7 +242,7 @@ def test_reused_buffer_holds_the_fresh_derivative(y, limb, activation):
 
 
 def test_per_state_atol_survives_npz_and_is_documented_absent_from_csv(tmp_path):
-    model = HipModel(muscle=EccerobotParams())
+    model = BodyModel(muscle=EccerobotParams())
     schedule = Schedule.from_segments([(0.2, {}), (0.2, {"RQ": 2.0})])
     rec = simulate(model, schedule, controller=lambda t, s: [0.0, 0.0, 1.0 * (t > 0.1), 0.0])
     atol = rec.metadata["solver"]["atol"]
@@ -266,7 +266,7 @@ def test_per_state_atol_survives_npz_and_is_documented_absent_from_csv(tmp_path)
 ])
 def test_bad_atol_names_the_value(bad, match):
     with pytest.raises(ValueError, match=match):
-        simulate(HipModel(muscle=EccerobotParams()), Schedule.constant(0.1), atol=bad)
+        simulate(BodyModel(muscle=EccerobotParams()), Schedule.constant(0.1), atol=bad)
 
 
 @pytest.mark.parametrize("closed", [False, True])
@@ -274,7 +274,7 @@ def test_bad_atol_names_the_value(bad, match):
 def test_each_limb_gets_its_own_states_absolute_tolerances(limbs, closed, monkeypatch):
     # one distinct tolerance per state: the integrator must see exactly the entries of the
     # states it integrates (the whole vector jointly, each limb's own entries separately)
-    model = HipModel(muscle=EccerobotParams())
+    model = BodyModel(muscle=EccerobotParams())
     atol = 1e-9 * (1.0 + np.arange(model.n_states))
     seen = []
     integrate = METHODS["odeint"]
@@ -295,7 +295,7 @@ def test_each_limb_gets_its_own_states_absolute_tolerances(limbs, closed, monkey
 
 def test_reused_buffer_takes_a_list_as_the_fresh_one_does():
     # Limb.rhs: ``y`` is an ndarray or a list, with or without reuse
-    model = HipModel()
+    model = BodyModel()
     f, g = model.limb_rhs(0, np.zeros(8), reuse=True), model.limb_rhs(0, np.zeros(8))
     np.testing.assert_array_equal(f(0.0, [0.1, 0.0]), g(0.0, [0.1, 0.0]))
     np.testing.assert_array_equal(f(0.0, (0.2, 0.1)), g(0.0, np.array([0.2, 0.1])))

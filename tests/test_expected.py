@@ -59,12 +59,12 @@ def test_physiological_table_is_the_eccerobot_one():
 
 def _twitch_changes(params):
     """Per leg motor, each sensor's change over a lone twitch (start to its last sample) and the own force's."""
-    from reflexlite import HipModel, simulate
+    from reflexlite import BodyModel, simulate
     from reflexlite.simulation.schedule import Schedule
 
     rows = []
     for motor in MOTORS:
-        rec = simulate(HipModel(muscle=params), Schedule.from_segments([(1.0, {}), (0.5, {motor[2:]: 2.0}),
+        rec = simulate(BodyModel(muscle=params), Schedule.from_segments([(1.0, {}), (0.5, {motor[2:]: 2.0}),
                                                                         (0.1, {})]))
         start, end = np.searchsorted(rec.time, [1.0, 1.5])
         rows.append(rec.sensor[end, :8] - rec.sensor[start, :8])

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from reflexlite.body import BodyParams, LegParams
+from reflexlite.bodies.hip import BodyParams, LegParams
 from reflexlite.expected.thesis import check_connectivity, expected_signs
 from reflexlite.experiments import (
     ExperimentConfig,
@@ -272,14 +272,14 @@ def test_force_ablation_is_reported(exp1):
 
 
 def test_every_external_muscle_stretches_its_muscle(exp1):
-    from reflexlite.channels import ANTAGONIST
+    from reflexlite.bodies.hip import HIP
 
     assert set(exp1.reflexes) == {"RQ", "RB", "LQ", "LB"}
     for muscle, test in exp1.reflexes.items():
         length = test.recording.channel(f"L_{muscle}")
         assert length[int(test.recording.sample_rate * 1.5)] > length[0] + 0.005  # stretched by > 5 mm
         assert test.fires_during_stretch, muscle
-        assert test.commands()[0] > 0 > test.commands("M_" + ANTAGONIST[muscle])[0]
+        assert test.commands()[0] > 0 > test.commands("M_" + HIP.antagonist[muscle])[0]
         other_leg = [m for m in ("RQ", "RB", "LQ", "LB") if m[0] != muscle[0]]
         assert all(c == 0 for m in other_leg for c in test.commands("M_" + m))  # no cross-leg reflex
 

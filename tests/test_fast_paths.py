@@ -4,41 +4,42 @@ import math
 
 import numpy as np
 import pytest
+from hip_oracle import moment_arm, path_length
 
-from reflexlite.body import SIDES, moment_arm, path_length
+from reflexlite.bodies.hip import HIP, SIDES
 from reflexlite.learning.learner import ConnectivityLearner
-from reflexlite.model import HipModel
+from reflexlite.model import BodyModel
 from reflexlite.muscles import EccerobotParams, HillParams
 from reflexlite.muscles.eccerobot import cord_force, spool_acceleration
 from reflexlite.muscles.hill import hill_force
 from reflexlite.protocol import ProtocolParams, learning_schedule
 from reflexlite.simulation.integrators import METHODS
-from reflexlite.simulation.schedule import ACTUATORS, LEG_ACTUATORS, Schedule
+from reflexlite.simulation.schedule import Schedule
 from reflexlite.simulation.simulate import simulate
 
 
 def reference_rhs(model, activation):
     """The oracle: the hip's equations from the public laws, one muscle at a time (slow).
 
-    Written from the documented model only (``HipModel``'s notes on rest
+    Written from the documented model only (``BodyModel``'s notes on rest
     lengths, the state layout, eq. 1 and eqs 2-5 as public functions), not
     from the model's own assembly.
     """
     a = [float(x) for x in activation]
     muscles, offset = [], 4
     for i, side in enumerate(SIDES):
-        leg = model.body.leg(side)
+        leg = model.body_params.leg(side)
         for m in leg.muscle_names():
             name = side + m
             origin, insertion = leg.attachments(m)
             hanging = float(path_length(origin, insertion, 0.0))
-            params = model.muscle if name in LEG_ACTUATORS else model.external
+            params = model.muscle if name in HIP.leg else model.external
             if isinstance(params, HillParams):
                 rest = params.rest_fraction * hanging
-                muscles.append((i, origin, insertion, params, rest, None, a[ACTUATORS.index(name)]))
+                muscles.append((i, origin, insertion, params, rest, None, a[HIP.actuators.index(name)]))
             else:
                 free = hanging - params.pretension / params.K
-                muscles.append((i, origin, insertion, params, free, offset, a[ACTUATORS.index(name)]))
+                muscles.append((i, origin, insertion, params, free, offset, a[HIP.actuators.index(name)]))
                 offset += 2
     assert offset == model.n_states
 
@@ -46,7 +47,7 @@ def reference_rhs(model, activation):
         y = [float(x) for x in y]
         dy = [0.0] * len(y)
         for i, side in enumerate(SIDES):
-            leg = model.body.leg(side)
+            leg = model.body_params.leg(side)
             q, w = y[2 * i], y[2 * i + 1]
             torque = -model.body.gravity * leg.gravity_stiffness_per_g * math.sin(q) - leg.damping * w
             for j, origin, insertion, params, rest, o, act in muscles:
@@ -70,10 +71,10 @@ def reference_rhs(model, activation):
     return f
 
 MODELS = {
-    "hill": lambda: HipModel(),
-    "hyperbolic": lambda: HipModel(muscle=HillParams(force_velocity="hyperbolic", damping=50.0)),
-    "eccerobot": lambda: HipModel(muscle=EccerobotParams()),
-    "ecc-backdrivable": lambda: HipModel(muscle=EccerobotParams(driven_efficiency=0.09618)),
+    "hill": lambda: BodyModel(),
+    "hyperbolic": lambda: BodyModel(muscle=HillParams(force_velocity="hyperbolic", damping=50.0)),
+    "eccerobot": lambda: BodyModel(muscle=EccerobotParams()),
+    "ecc-backdrivable": lambda: BodyModel(muscle=EccerobotParams(driven_efficiency=0.09618)),
 }
 
 
@@ -96,17 +97,17 @@ def test_simulate_with_the_oracle_rhs_gives_the_same_recording(method, monkeypat
     # the simulator's bookkeeping (segments, sampling, sensors) does not depend on how rhs is written;
     # round-off differences between the two right-hand sides change the adaptive steps, so the
     # recordings agree to the integration tolerance (about 1e-8 here), not bit for bit
-    model = HipModel()
+    model = BodyModel()
     schedule = Schedule.from_segments([(1.0, {}), (0.5, {"RQ": 2.0}), (3.0, {"LB": 0.1}), (2.0, {})])
     fast = simulate(model, schedule, method=method)
-    monkeypatch.setattr(HipModel, "rhs", reference_rhs)
+    monkeypatch.setattr(BodyModel, "rhs", reference_rhs)
     slow = simulate(model, schedule, method=method)
     np.testing.assert_allclose(fast.sensor, slow.sensor, rtol=0, atol=1e-6)
 
 
 def test_methods_table_and_recorded_method():
     assert set(METHODS) == {"odeint", "RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA"}
-    model = HipModel()
+    model = BodyModel()
     schedule = Schedule.from_segments([(0.5, {}), (0.5, {"RQ": 2.0}), (1.0, {})])
     solver = simulate(model, schedule).metadata["solver"]
     assert solver == {"method": "odeint", "rtol": 1e-7, "atol": 1e-8, "limbs": "separate", "nfev": solver["nfev"]}
@@ -135,7 +136,7 @@ def _signs(rec, plan):
 
 @pytest.mark.parametrize("muscle", ["hill", "eccerobot"])
 def test_default_path_agrees_with_a_tight_reference_on_a_learning_stage(muscle):
-    model = HipModel(muscle=EccerobotParams()) if muscle == "eccerobot" else HipModel()
+    model = BodyModel(muscle=EccerobotParams()) if muscle == "eccerobot" else BodyModel()
     plan = learning_schedule(ProtocolParams(n_smt=8, smt_wait=12.0), seed=3)
     default = simulate(model, plan.schedule)
     assert default.metadata["solver"]["method"] == "odeint"
@@ -152,7 +153,7 @@ def test_default_path_agrees_with_a_tight_reference_on_a_learning_stage(muscle):
 
 
 def test_default_path_agrees_with_solve_ivp_in_closed_loop():
-    model = HipModel()
+    model = BodyModel()
     schedule = Schedule.from_segments([(0.5, {}), (2.0, {"RE2": 2.0}), (1.0, {})])
 
     def controller(t, sensors):
@@ -175,7 +176,7 @@ def test_experiment_check_is_the_same_on_every_path():
 
 
 def test_model_is_immutable():
-    model = HipModel()
+    model = BodyModel()
     with pytest.raises(AttributeError, match="immutable"):
         model.body = model.body
     with pytest.raises(AttributeError, match="immutable"):
@@ -188,7 +189,7 @@ def test_model_pickles_after_simulating():
     # sweeps send models to worker processes
     import pickle
 
-    model = HipModel()
+    model = BodyModel()
     schedule = Schedule.from_segments([(0.5, {"RQ": 1.0})])
     first = simulate(model, schedule)
     clone = pickle.loads(pickle.dumps(model))

@@ -45,7 +45,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from reflexlite import HipModel, simulate
+from reflexlite import BodyModel, simulate
 from reflexlite.expected.thesis import expected_signs
 from reflexlite.learning.learner import RULES, ConnectivityLearner
 from reflexlite.muscles import EccerobotParams, HillParams, PhysiologicalParams
@@ -72,7 +72,7 @@ def simulated(muscle="hill", seed=0, rate=20.0, force=None):
     else:
         params = HillParams() if force is None else HillParams(force_gain=force / 2.0)
     plan = learning_schedule(PROTOCOL, seed=seed)
-    return simulate(HipModel(muscle=params), plan.schedule, sample_rate=rate)
+    return simulate(BodyModel(muscle=params), plan.schedule, sample_rate=rate)
 
 
 @cache
@@ -143,14 +143,14 @@ def test_a_delay_limitation_thesis_on_the_mujoco_hip():
 def physiological(tau_act_ms=10, tau_deact_ms=40, seed=0):
     """A 12-twitch recording of the hip with physiological muscles of these time constants (ms)."""
     params = PhysiologicalParams(tau_act=tau_act_ms / 1000, tau_deact=tau_deact_ms / 1000)
-    return simulate(HipModel(muscle=params), learning_schedule(PROTOCOL, seed=seed).schedule)
+    return simulate(BodyModel(muscle=params), learning_schedule(PROTOCOL, seed=seed).schedule)
 
 
 def _antagonist_forces(rec):
     """Mask of the four antagonist-force entries ``M_X -> F_antagonist(X)``."""
-    from reflexlite.channels import ANTAGONIST
+    from reflexlite.bodies.hip import HIP
 
-    return np.array([[s == "F_" + ANTAGONIST[m[2:]] for s in rec.sensor_names] for m in rec.motor_names])
+    return np.array([[s == "F_" + HIP.antagonist[m[2:]] for s in rec.sensor_names] for m in rec.motor_names])
 
 
 TAU_MS = st.integers(5, 60)

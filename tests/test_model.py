@@ -5,7 +5,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from reflexlite import muscles
-from reflexlite.model import HipModel
+from reflexlite.model import BodyModel
 from reflexlite.simulation.schedule import Schedule
 from reflexlite.simulation.simulate import simulate
 
@@ -53,7 +53,7 @@ class FirstOrderParams:
 
 def test_a_muscle_with_its_own_state_plugs_in(monkeypatch):
     monkeypatch.setitem(muscles.MUSCLE_MODELS, "first_order", FirstOrderParams)
-    model = HipModel(muscle=FirstOrderParams())
+    model = BodyModel(muscle=FirstOrderParams())
     assert model.state_names == ("q_R", "dq_R", "q_L", "dq_L", "act_RQ", "act_RB", "act_LQ", "act_LB")
     rec = simulate(model, Schedule.from_segments([(0.5, {}), (0.5, {"RQ": 2.0}), (1.0, {})]),
                    extra=("kinematics", "actuator"))
@@ -73,6 +73,6 @@ def test_a_muscle_with_its_own_state_plugs_in(monkeypatch):
     assert rec.metadata["solver"] == {"method": "odeint", "rtol": 1e-6, "atol": 1e-9, "limbs": "separate",
                                       "nfev": rec.metadata["solver"]["nfev"]}
     monkeypatch.setattr(FirstOrderMuscle, "state_names", ("w",))
-    named_w = HipModel(muscle=FirstOrderParams())
+    named_w = BodyModel(muscle=FirstOrderParams())
     assert named_w.state_names[-1] == "w_LB"
     assert simulate(named_w, Schedule.constant(0.2)).metadata["solver"]["atol"] == 1e-9

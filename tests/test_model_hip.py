@@ -7,9 +7,8 @@ import pytest
 from hip_oracle import OracleHipModel
 
 from reflexlite.bodies import hip_body
-from reflexlite.body import BodyParams, LegParams
-from reflexlite.channels import HIP
-from reflexlite.model import BodyModel, HipModel
+from reflexlite.bodies.hip import HIP, BodyParams, LegParams
+from reflexlite.model import BodyModel
 from reflexlite.muscles import EccerobotParams, HillParams
 from reflexlite.protocol import ProtocolParams, learning_schedule
 from reflexlite.simulation.simulate import simulate
@@ -30,7 +29,7 @@ CASES = [(b, m) for b in BODIES for m in MUSCLES]
 
 def models(body_name, muscle_name):
     params, muscle = BODIES[body_name], MUSCLES[muscle_name]
-    return HipModel(params, muscle), OracleHipModel(params, muscle)
+    return BodyModel(params, muscle), OracleHipModel(params, muscle)
 
 
 @pytest.mark.parametrize(("body_name", "muscle_name"), CASES)
@@ -42,8 +41,9 @@ def test_state_layout_rest_state_and_equilibria_are_the_oracles(body_name, muscl
     np.testing.assert_array_equal(new.equilibrium(a), old.equilibrium(a))
     for side in ("R", "L"):
         assert new.static_torque(side, 0.3, a) == old.static_torque(side, 0.3, a)
-    assert new.describe() == old.describe()
-    assert new.names == HIP and repr(new) == repr(old)
+    described = new.describe()
+    assert {k: described[k] for k in old.describe()} == old.describe()  # and the planar body besides
+    assert new.names == HIP
 
 
 @pytest.mark.parametrize(("body_name", "muscle_name"), CASES)
@@ -75,23 +75,24 @@ def test_joint_recordings_are_the_oracles_bit_for_bit(muscle_name, monkeypatch):
     new, old = models("default", muscle_name)
     plan = learning_schedule(ProtocolParams(n_smt=4, smt_wait=8.0), seed=2)
     rec = simulate(new, plan.schedule, limbs="joint", extra=("kinematics", "actuator"))
-    monkeypatch.setattr(HipModel, "rhs", lambda self, a: old.rhs(a))
-    monkeypatch.setattr(HipModel, "channels", lambda self, y, a: old.channels(y, a))
+    monkeypatch.setattr(BodyModel, "rhs", lambda self, a: old.rhs(a))
+    monkeypatch.setattr(BodyModel, "channels", lambda self, y, a: old.channels(y, a))
     ref = simulate(new, plan.schedule, limbs="joint", extra=("kinematics", "actuator"))
     np.testing.assert_array_equal(rec.sensor, ref.sensor)
     np.testing.assert_array_equal(rec.motor, ref.motor)
 
 
 def test_hip_model_keeps_its_constructor_pickling_and_immutability():
-    model = HipModel(BODIES["asymmetric"], EccerobotParams())
-    assert isinstance(model, BodyModel) and model.body == BODIES["asymmetric"]
-    assert model.planar == hip_body(BODIES["asymmetric"])
+    model = BodyModel(BODIES["asymmetric"], EccerobotParams())
+    assert isinstance(model, BodyModel) and model.body_params == BODIES["asymmetric"]
+    assert model.body == hip_body(BODIES["asymmetric"])
     again = pickle.loads(pickle.dumps(model))
-    assert type(again) is HipModel and again.describe() == model.describe()
+    assert type(again) is BodyModel and again.describe() == model.describe()
     np.testing.assert_array_equal(again.rest_state(), model.rest_state())
-    with pytest.raises(AttributeError, match="HipModel is immutable"):
+    with pytest.raises(AttributeError, match="BodyModel is immutable"):
         model.muscle = HillParams()
-    with pytest.raises(ValueError, match="body must be a BodyParams"):
-        HipModel(hip_body())
-    with pytest.raises(ValueError, match="body must be a PlanarBody"):
-        BodyModel(BodyParams())
+    assert BodyModel(hip_body()).body_params is None and BodyModel("hip").body == BodyModel().body
+    with pytest.raises(ValueError, match="body must be one of hip, leg, got 'knee'"):
+        BodyModel("knee")
+    with pytest.raises(ValueError, match="body must be a body name .* got int"):
+        BodyModel(3)

@@ -6,11 +6,12 @@ import math
 
 import numpy as np
 import pytest
+from hip_oracle import path_length
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from reflexlite.body import LegParams, path_length
+from reflexlite.bodies.hip import LegParams
 from reflexlite.muscles.physiological import (
     PhysiologicalParams,
     activation_rate,

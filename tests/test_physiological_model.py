@@ -10,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from reflexlite import HipModel, simulate
-from reflexlite.body import BodyParams, LegParams
+from reflexlite import BodyModel, simulate
+from reflexlite.bodies.hip import HIP, BodyParams, LegParams
 from reflexlite.muscles import MUSCLE_MODELS, PhysiologicalParams, muscle_params
 from reflexlite.muscles.physiological import (
     activation_rate,
@@ -21,7 +21,7 @@ from reflexlite.muscles.physiological import (
     passive_energy,
     passive_force_length,
 )
-from reflexlite.simulation.schedule import ACTUATORS, Schedule
+from reflexlite.simulation.schedule import Schedule
 
 P = PhysiologicalParams()
 TWITCHES = Schedule.from_segments(
@@ -36,7 +36,7 @@ def _states(rec, model):
 def test_registered_and_bound_through_the_extension_point():
     assert MUSCLE_MODELS["physiological"] is PhysiologicalParams
     assert muscle_params("physiological", f_max=10.0) == PhysiologicalParams(f_max=10.0)
-    model = HipModel(muscle=P)
+    model = BodyModel(muscle=P)
     assert model.muscle_name == "physiological"
     assert model.state_names[4:] == ("act_RQ", "act_RB", "act_LQ", "act_LB")
     assert model.describe()["muscle"]["excitation_gain"] == P.excitation_gain
@@ -81,7 +81,7 @@ def test_passive_energy_is_the_potential_of_the_passive_force():
 
 def _undamped():
     leg = LegParams(damping=0.0)
-    return HipModel(BodyParams(leg, leg), P)
+    return BodyModel(BodyParams(leg, leg), P)
 
 
 @pytest.mark.parametrize(("method", "rtol", "bound"), [("DOP853", 1e-12, 1e-7), (None, None, 1e-3)])
@@ -105,7 +105,7 @@ def test_zero_activation_undamped_body_conserves_energy(method, rtol, bound):
 
 
 def test_joint_damping_dissipates():
-    model = HipModel(muscle=P)
+    model = BodyModel(muscle=P)
     y0 = model.rest_state()
     y0[0] = 0.3
     rec = simulate(model, Schedule.constant(10.0), initial_state=y0, extra=("kinematics", "actuator"),
@@ -117,7 +117,7 @@ def test_joint_damping_dissipates():
 def test_converges_as_rtol_tightens():
     # Measured against DOP853 at rtol 1e-12: force errors 1.3e-4, 5.1e-6, 3.4e-9 N and
     # length errors 1.0e-5, 3.1e-7, 2.5e-10 m at odeint rtol 1e-4, 1e-6 (the default), 1e-9.
-    model = HipModel(muscle=P)
+    model = BodyModel(muscle=P)
     ref = simulate(model, TWITCHES, method="DOP853", rtol=1e-12, atol=1e-13)
     errors = []
     for rtol, atol in ((1e-4, 1e-7), (None, None), (1e-9, 1e-12)):
@@ -133,7 +133,7 @@ def test_activation_time_constants_in_the_simulated_force():
     # rest, so F = F_max a(t); a step of the command rises with tau_act, its
     # release decays with tau_deact.
     leg = LegParams(inertia=1e5)
-    model = HipModel(BodyParams(leg, leg), P)
+    model = BodyModel(BodyParams(leg, leg), P)
     rec = simulate(model, Schedule.from_segments([(0.1, {}), (0.3, {"RQ": 4.0}), (0.4, {})]), sample_rate=1000.0,
                    extra=("kinematics",))
     t, force = rec.time, rec.channel("F_RQ")
@@ -153,7 +153,7 @@ def test_activation_time_constants_in_the_simulated_force():
 
 
 def test_a_twitch_has_the_thesis_magnitudes():
-    rec = simulate(HipModel(muscle=P), TWITCHES)
+    rec = simulate(BodyModel(muscle=P), TWITCHES)
     rq = rec.time < 7.0
     dl_q = rec.channel("L_RQ")[rq] - rec.channel("L_RQ")[0]
     dl_b = rec.channel("L_RB")[rq] - rec.channel("L_RB")[0]
@@ -168,9 +168,9 @@ def test_a_twitch_has_the_thesis_magnitudes():
 
 def test_equilibrium_under_a_constant_command():
     # static_torque takes the activation held under the command, as the simulation reaches it
-    model = HipModel(muscle=P)
-    a = np.zeros(len(ACTUATORS))
-    a[ACTUATORS.index("RQ")], a[ACTUATORS.index("LB")] = 3.0, 1.0
+    model = BodyModel(muscle=P)
+    a = np.zeros(len(HIP.actuators))
+    a[HIP.actuators.index("RQ")], a[HIP.actuators.index("LB")] = 3.0, 1.0
     eq = model.equilibrium(a)
     levels = {"RQ": 3.0, "LB": 1.0}
     rec = simulate(model, Schedule.constant(60.0, levels), extra=("kinematics", "actuator"), rtol=1e-9,

@@ -6,10 +6,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from reflexlite.bodies import PELVIS, Joint, MusclePath, PlanarBody, Segment, hip_body, leg_body, leg_limb
+from reflexlite.bodies.hip import HIP
 from reflexlite.bodies.leg import LEG_PATHS
 from reflexlite.expected import bind_laws, learner_window, linearize, predict, pulse_response
 from reflexlite.expected.thesis import expected_signs
-from reflexlite.model import MOTOR_NAMES, SENSOR_NAMES
 
 G = 9.81
 
@@ -18,9 +18,9 @@ G = 9.81
 @pytest.mark.parametrize("amplitude", [None, 2.0], ids=["linear", "twitch"])
 def test_hip_prediction_is_the_thesis_table(muscle, amplitude):
     p = predict(hip_body(), muscle, amplitude=amplitude)
-    assert p.motor_names == MOTOR_NAMES
-    assert p.sensor_names == SENSOR_NAMES
-    np.testing.assert_array_equal(p.signs, expected_signs(muscle, MOTOR_NAMES, SENSOR_NAMES))
+    assert p.motor_names == HIP.motor_names
+    assert p.sensor_names == HIP.sensor_names
+    np.testing.assert_array_equal(p.signs, expected_signs(muscle, HIP.motor_names, HIP.sensor_names))
     assert not p.either.any()
 
 

@@ -12,7 +12,7 @@ import termios
 import numpy as np
 import pytest
 
-from reflexlite import HipModel, Recording, Schedule, load_recording, simulate
+from reflexlite import BodyModel, Recording, Schedule, load_recording, simulate
 from reflexlite.cli._progress import SimulationProgress
 from reflexlite.learning.learner import ConnectivityLearner
 from reflexlite.protocol import ProtocolParams, learning_schedule
@@ -27,18 +27,18 @@ pd = pytest.importorskip("pandas")
 def test_simulate_reports_each_segment_up_to_the_duration():
     calls = []
     schedule = Schedule.from_segments([(1.0, {}), (0.5, {"RQ": 2.0}), (2.0, {})])
-    rec = simulate(HipModel(), schedule, progress=lambda t, d: calls.append((t, d)))
+    rec = simulate(BodyModel(), schedule, progress=lambda t, d: calls.append((t, d)))
     assert [t for t, _ in calls] == [1.0, 1.5, 3.5] and {d for _, d in calls} == {3.5}
-    same = simulate(HipModel(), schedule)
+    same = simulate(BodyModel(), schedule)
     np.testing.assert_array_equal(rec.sensor, same.sensor)  # reporting changes nothing
 
 
 def test_reporting_progress_reaches_nested_simulations_and_ends_with_the_block():
     calls = []
     with reporting_progress(lambda t, d: calls.append(t)):
-        simulate(HipModel(), Schedule.constant(0.5))
-        simulate(HipModel(), Schedule.constant(0.25))
-    simulate(HipModel(), Schedule.constant(0.5))
+        simulate(BodyModel(), Schedule.constant(0.5))
+        simulate(BodyModel(), Schedule.constant(0.25))
+    simulate(BodyModel(), Schedule.constant(0.5))
     assert calls == [0.5, 0.25]
 
 
@@ -109,7 +109,7 @@ def test_experiment_shows_simulated_time_on_a_terminal_only(tmp_path):
 @pytest.fixture(scope="module")
 def rec():
     plan = learning_schedule(ProtocolParams(n_smt=8, smt_wait=10.0), seed=3)
-    return simulate(HipModel(), plan.schedule)
+    return simulate(BodyModel(), plan.schedule)
 
 
 def test_to_dataframe_columns_units_and_metadata(rec):

@@ -5,11 +5,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from reflexlite.bodies.hip import HIP
 from reflexlite.protocol import ProtocolParams, learning_schedule, reflex_stimulus
-from reflexlite.simulation.schedule import ACTUATORS, EXTERNAL_ACTUATORS, LEG_ACTUATORS
 
-LEG = [ACTUATORS.index(m) for m in LEG_ACTUATORS]
-EXT = [ACTUATORS.index(m) for m in EXTERNAL_ACTUATORS]
+LEG = [HIP.actuators.index(m) for m in HIP.leg]
+EXT = [HIP.actuators.index(m) for m in HIP.external]
 
 
 def test_default_protocol_is_the_thesis_learning_stage():
@@ -37,7 +37,7 @@ def test_twitches_are_one_muscle_at_a_time_at_constant_activation():
     assert active.sum(axis=1).max() == 1  # never two at once
     assert set(np.unique(levels[:, LEG])) == {0.0, 2.0}
     for start, muscle in plan.twitches:
-        col = ACTUATORS.index(muscle)
+        col = HIP.actuators.index(muscle)
         assert plan.schedule.level_at(start + 0.25)[col] == 2.0
         assert plan.schedule.level_at(start + 0.51)[col] == 0.0
     # a twitch fraction close to 0.5 s / 20.5 s
@@ -45,12 +45,12 @@ def test_twitches_are_one_muscle_at_a_time_at_constant_activation():
 
 
 def test_muscles_are_drawn_uniformly():
-    counts = {m: 0 for m in LEG_ACTUATORS}
+    counts = {m: 0 for m in HIP.leg}
     for seed in range(40):
         for _, m in learning_schedule(seed=seed).twitches:
             counts[m] += 1
     total = sum(counts.values())
-    for m in LEG_ACTUATORS:
+    for m in HIP.leg:
         assert counts[m] / total == pytest.approx(0.25, abs=0.04)
 
 
@@ -67,9 +67,9 @@ def test_perturbations_only_in_the_twitch_slots():
     assert np.all(plan.schedule.level_at(np.arange(0.0, 40.0, 0.05))[:, EXT] == 0)
     starts = [s for s, _ in plan.twitches]
     for (t, muscle), twitch in zip(plan.perturbations, starts):
-        assert muscle in EXTERNAL_ACTUATORS
+        assert muscle in HIP.external
         assert twitch <= t <= twitch + 20.5 - 0.5  # anywhere in its slot, ending within it
-        col = ACTUATORS.index(muscle)
+        col = HIP.actuators.index(muscle)
         assert plan.schedule.level_at(t + 0.25)[col] == pytest.approx(1.0)  # half the twitch
     # rate matches p over many slots
     hits = sum(len(learning_schedule(replace(p, perturbation_probability=0.2), seed=s).perturbations)
@@ -148,11 +148,11 @@ def test_bad_seed():
 def test_reflex_stimulus_stretches_the_chosen_muscle():
     s = reflex_stimulus("RQ")
     assert s.duration == 4.0
-    assert s.level_at(1.0)[ACTUATORS.index("RE2")] == 2.0  # Ext2 is behind: stretches the Quadriceps
+    assert s.level_at(1.0)[HIP.actuators.index("RE2")] == 2.0  # Ext2 is behind: stretches the Quadriceps
     assert s.level_at(0.2).max() == 0 and s.level_at(3.8).max() == 0
-    assert reflex_stimulus("LB").level_at(1.0)[ACTUATORS.index("LE1")] == 2.0
+    assert reflex_stimulus("LB").level_at(1.0)[HIP.actuators.index("LE1")] == 2.0
     ramp = reflex_stimulus("RQ", ramp=1.0, steps=4)
-    assert ramp.level_at(np.array([0.6, 0.8, 1.1, 1.3, 2.0]))[:, ACTUATORS.index("RE2")].tolist() == [
+    assert ramp.level_at(np.array([0.6, 0.8, 1.1, 1.3, 2.0]))[:, HIP.actuators.index("RE2")].tolist() == [
         0.5, 1.0, 1.5, 2.0, 2.0]
     with pytest.raises(ValueError, match="muscle"):
         reflex_stimulus("RE2")

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reflexlite import HipModel, simulate
+from reflexlite import BodyModel, simulate
 from reflexlite.expected.scores import learning_curve, selectivity
 from reflexlite.expected.thesis import expected_signs
 from reflexlite.learning import DifferentialRule, HebbianRule, differential_hebbian, hebbian_weights
@@ -33,12 +33,12 @@ AFTER = FIXTURES[:2]
 
 @pytest.fixture(scope="module")
 def exp1():
-    return simulate(HipModel(), learning_schedule(seed=0).schedule)
+    return simulate(BodyModel(), learning_schedule(seed=0).schedule)
 
 
 @pytest.fixture(scope="module")
 def exp3():
-    return simulate(HipModel(muscle=EccerobotParams()), learning_schedule(seed=0).schedule)
+    return simulate(BodyModel(muscle=EccerobotParams()), learning_schedule(seed=0).schedule)
 
 
 @pytest.fixture(scope="module", params=FIXTURES)

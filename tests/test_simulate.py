@@ -2,13 +2,14 @@
 
 import numpy as np
 import pytest
+from hip_oracle import moment_arm, path_length
 from scipy.optimize import brentq
 
-from reflexlite.body import BodyParams, LegParams, moment_arm, path_length
-from reflexlite.model import MOTOR_NAMES, SENSOR_NAMES, HipModel
+from reflexlite.bodies.hip import HIP, BodyParams, LegParams
+from reflexlite.model import BodyModel
 from reflexlite.muscles import EccerobotParams, HillParams
 from reflexlite.muscles.hill import hill_force
-from reflexlite.simulation.schedule import ACTUATORS, Schedule
+from reflexlite.simulation.schedule import Schedule
 from reflexlite.simulation.simulate import simulate
 
 TWITCHES = Schedule.from_segments(
@@ -22,7 +23,7 @@ def _states(rec, model):
 
 def _undamped(k_pe):
     leg = LegParams(damping=0.0)
-    return HipModel(BodyParams(leg, leg), HillParams(k_pe=k_pe), HillParams(k_pe=k_pe))
+    return BodyModel(BodyParams(leg, leg), HillParams(k_pe=k_pe), HillParams(k_pe=k_pe))
 
 
 @pytest.mark.parametrize("k_pe", [0.0, 1.0, 40.0])
@@ -46,7 +47,7 @@ def test_passive_undamped_body_conserves_energy(k_pe):
 
 
 def test_energy_is_lost_to_joint_damping():
-    model = HipModel()
+    model = BodyModel()
     y0 = model.rest_state()
     y0[0] = 0.3
     rec = simulate(model, Schedule.constant(10.0), initial_state=y0, extra=("kinematics",))
@@ -59,7 +60,7 @@ def test_energy_is_lost_to_joint_damping():
 def test_small_angle_frequency_matches_analytic(mass, length, com):
     leg = LegParams(mass=mass, length=length, com_distance=com, damping=0.0)
     body = BodyParams(leg, leg)
-    model = HipModel(body, HillParams(k_pe=0.0), HillParams(k_pe=0.0))
+    model = BodyModel(body, HillParams(k_pe=0.0), HillParams(k_pe=0.0))
     y0 = np.zeros(model.n_states)
     y0[0] = 1e-3
     rec = simulate(model, Schedule.constant(20.0), initial_state=y0, sample_rate=500.0,
@@ -92,16 +93,16 @@ def _static_torque_from_geometry(leg, q, activations, gravity=9.81):
     [{"RQ": 2.0}, {"RB": 1.0, "LQ": 3.0}, {"RQ": 1.0, "RB": 2.5, "LE1": 1.0, "RE2": 0.5}],
 )
 def test_static_equilibrium_matches_root_finder(levels):
-    model = HipModel()
+    model = BodyModel()
     rec = simulate(model, Schedule.constant(60.0, levels), extra=("kinematics",), rtol=1e-9, atol=1e-12)
     for side in "RL":
-        leg = model.body.leg(side)
+        leg = model.body_params.leg(side)
         acts = {m: levels.get(side + m, 0.0) for m in leg.muscle_names()}
         expected = brentq(lambda q: _static_torque_from_geometry(leg, q, acts), -1.5, 1.5, xtol=1e-14)
         assert rec.channel(f"q_{side}")[-1] == pytest.approx(expected, abs=1e-6)
         assert abs(rec.channel(f"dq_{side}")[-1]) < 1e-6
     # the model's own equilibrium agrees as well
-    a = np.array([levels.get(n, 0.0) for n in ACTUATORS])
+    a = np.array([levels.get(n, 0.0) for n in HIP.actuators])
     np.testing.assert_allclose(model.equilibrium(a)[[0, 2]], rec.sensor[-1, -4:][[0, 2]], atol=1e-6)
 
 
@@ -110,10 +111,10 @@ def test_tightening_rtol_changes_sensors_by_less_than_bound(muscle, bound_f, bou
     # Stated bounds: at the default tolerances, sampled forces are good to
     # 5e-5 N (Hill) / 1e-5 N (ECCEROBOT) and lengths to 2e-7 / 1e-8 m
     # (measured: 8e-6 N, 2e-8 m; 5e-7 N, 2e-10 m).
-    model = HipModel(muscle=muscle)
+    model = BodyModel(muscle=muscle)
     coarse = simulate(model, TWITCHES)
     fine = simulate(model, TWITCHES, rtol=coarse.metadata["solver"]["rtol"] / 1000, atol=1e-12)
-    nf = len(MOTOR_NAMES)
+    nf = len(HIP.motor_names)
     diff = np.abs(coarse.sensor - fine.sensor)
     assert diff[:, :nf].max() < bound_f
     assert diff[:, nf:].max() < bound_l
@@ -122,9 +123,9 @@ def test_tightening_rtol_changes_sensors_by_less_than_bound(muscle, bound_f, bou
 
 
 def test_sampling_grid_and_channel_layout():
-    rec = simulate(HipModel(), TWITCHES)
-    assert rec.motor_names == MOTOR_NAMES
-    assert rec.sensor_names == SENSOR_NAMES
+    rec = simulate(BodyModel(), TWITCHES)
+    assert rec.motor_names == HIP.motor_names
+    assert rec.sensor_names == HIP.sensor_names
     assert rec.time[0] == 0.0 and rec.time[-1] == pytest.approx(TWITCHES.duration)
     np.testing.assert_allclose(np.diff(rec.time), 0.05)
     # motor columns are the schedule sampled on the grid (right-continuous)
@@ -132,7 +133,7 @@ def test_sampling_grid_and_channel_layout():
 
 
 def test_hill_force_is_read_before_the_command_takes_effect():
-    rec = simulate(HipModel(), TWITCHES)
+    rec = simulate(BodyModel(), TWITCHES)
     k = int(np.argmax(rec.channel("M_RQ") > 0))  # the twitch starts at sample k
     assert rec.time[k] == pytest.approx(1.0)
     f = rec.channel("F_RQ")
@@ -141,12 +142,12 @@ def test_hill_force_is_read_before_the_command_takes_effect():
 
 def test_switch_times_off_the_sample_grid():
     sched = Schedule.from_segments([(0.525, {}), (0.3333, {"RB": 2.0}), (2.0, {})])
-    rec = simulate(HipModel(), sched)
+    rec = simulate(BodyModel(), sched)
     on = rec.channel("M_RB") > 0
     np.testing.assert_array_equal(np.nonzero(on)[0], np.arange(11, 18))  # 0.55 .. 0.85 s
     # equivalent to integrating one long solve with the same switches: compare
     # with a finer-tolerance run as the reference
-    fine = simulate(HipModel(), sched, rtol=1e-10, atol=1e-12)
+    fine = simulate(BodyModel(), sched, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(rec.sensor, fine.sensor, atol=1e-4)
 
 
@@ -155,15 +156,15 @@ def test_breaks_rounded_next_to_a_sample_keep_their_own_level():
     # above the sample at 0.15 and is snapped onto it
     sched = Schedule.from_segments([(0.1, {}), (0.05, {"RQ": 2.0}), (0.7, {"RQ": 5.0}), (1.0, {})])
     assert sched.breaks[2] != 0.15
-    rec = simulate(HipModel(), sched)
+    rec = simulate(BodyModel(), sched)
     np.testing.assert_array_equal(rec.channel("M_RQ")[:18], [0, 0, 2] + [5] * 14 + [0])
     # the same as with the breaks written exactly
     exact = Schedule(np.array([0.0, 0.1, 0.15, 0.85, 1.85]), sched.levels)
-    np.testing.assert_allclose(rec.sensor, simulate(HipModel(), exact).sensor, atol=1e-6)
+    np.testing.assert_allclose(rec.sensor, simulate(BodyModel(), exact).sensor, atol=1e-6)
 
 
 def test_a_twitch_has_the_thesis_magnitudes():
-    rec = simulate(HipModel(), TWITCHES)
+    rec = simulate(BodyModel(), TWITCHES)
     rq = rec.time < 7.0  # the right Quadriceps twitch and its settling
     dl_q = rec.channel("L_RQ")[rq] - rec.channel("L_RQ")[0]
     dl_b = rec.channel("L_RB")[rq] - rec.channel("L_RB")[0]
@@ -175,14 +176,14 @@ def test_a_twitch_has_the_thesis_magnitudes():
 
 
 def test_hill_muscles_never_go_slack():
-    rec = simulate(HipModel(), TWITCHES, extra=("external",))
-    for m in ACTUATORS:
+    rec = simulate(BodyModel(), TWITCHES, extra=("external",))
+    for m in HIP.actuators:
         assert rec.channel(f"F_{m}").min() > 0
 
 
 def test_eccerobot_goes_slack_when_driven_backwards():
     sched = Schedule.from_segments([(0.5, {}), (1.0, {"RQ": -2.0}), (1.0, {})])
-    rec = simulate(HipModel(muscle=EccerobotParams()), sched, extra=("actuator",))
+    rec = simulate(BodyModel(muscle=EccerobotParams()), sched, extra=("actuator",))
     f = rec.channel("F_RQ")
     assert f[0] == pytest.approx(0.5, abs=0.01)  # pretension
     assert np.any(f == 0.0)
@@ -194,8 +195,8 @@ def test_eccerobot_holds_its_position_under_an_external_pull():
     # Zero command on every motor, a strong external pull stretching the right
     # Quadriceps for 5 s: the motor angle must stay within 2e-3 rad (10 um of line).
     sched = Schedule.from_segments([(0.5, {}), (5.0, {"RE2": 5.0}), (1.0, {})])
-    held = simulate(HipModel(muscle=EccerobotParams()), sched, extra=("actuator",))
-    free = simulate(HipModel(muscle=EccerobotParams(driven_efficiency=0.09618)), sched, extra=("actuator",))
+    held = simulate(BodyModel(muscle=EccerobotParams()), sched, extra=("actuator",))
+    free = simulate(BodyModel(muscle=EccerobotParams(driven_efficiency=0.09618)), sched, extra=("actuator",))
     assert held.channel("F_RQ").max() > 3.0  # the pull really loads the cord
     assert np.abs(held.channel("phi_RQ")).max() < 2e-3
     # a back-drivable gearbox pays out far more line under the same pull
@@ -206,7 +207,7 @@ def test_eccerobot_holds_its_position_under_an_external_pull():
 def test_contracting_one_muscle_loads_the_antagonist_only_for_eccerobot(muscle):
     params = HillParams() if muscle == "hill" else EccerobotParams()
     sched = Schedule.from_segments([(1.0, {}), (0.5, {"RQ": 2.0}), (0.5, {})])
-    rec = simulate(HipModel(muscle=params), sched)
+    rec = simulate(BodyModel(muscle=params), sched)
     rise = rec.channel("F_RB")[rec.time <= 2.0].max() - rec.channel("F_RB")[0]
     if muscle == "eccerobot":
         assert rise > 1.0
@@ -222,8 +223,8 @@ def test_closed_loop_controller_matches_open_loop():
         return [2.0 if 1.0 <= t < 1.5 else 0.0, 0.0, 0.0, 0.0]
 
     sched = Schedule.constant(3.0)
-    closed = simulate(HipModel(), sched, controller=controller)
-    opened = simulate(HipModel(), Schedule.from_segments([(1.0, {}), (0.5, {"RQ": 2.0}), (1.5, {})]))
+    closed = simulate(BodyModel(), sched, controller=controller)
+    opened = simulate(BodyModel(), Schedule.from_segments([(1.0, {}), (0.5, {"RQ": 2.0}), (1.5, {})]))
     np.testing.assert_array_equal(closed.motor, opened.motor)
     np.testing.assert_allclose(closed.sensor, opened.sensor, atol=1e-5)
     assert closed.metadata["closed_loop"] is True
@@ -248,10 +249,10 @@ def test_closed_loop_does_not_restart_a_quiet_limb(monkeypatch):
 
     monkeypatch.setitem(METHODS, "odeint", counting)
     sched = Schedule.constant(2.0)
-    separate = simulate(HipModel(), sched, controller=controller)
+    separate = simulate(BodyModel(), sched, controller=controller)
     n_segments = len(separate.time) - 1  # the right leg: one per sample interval
     assert n_segments <= len(calls) < n_segments + 10
-    joint = simulate(HipModel(), sched, controller=controller, limbs="joint")
+    joint = simulate(BodyModel(), sched, controller=controller, limbs="joint")
     np.testing.assert_array_equal(separate.motor, joint.motor)
     np.testing.assert_allclose(separate.sensor, joint.sensor, atol=1e-5)
 
@@ -262,7 +263,7 @@ def test_a_reused_derivative_buffer_changes_no_bit(muscle, monkeypatch):
     # buffer (faster); the samples are the bits of a new list per call
     from reflexlite.simulation.integrators import METHODS
 
-    model = HipModel(muscle=HillParams() if muscle == "hill" else EccerobotParams())
+    model = BodyModel(muscle=HillParams() if muscle == "hill" else EccerobotParams())
     a = np.array([1.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0])
     y = model.rest_state()[model.limb_states[0]] + 0.01
     reused, fresh = model.limb_rhs(0, a, reuse=True), model.limb_rhs(0, a)
@@ -277,7 +278,7 @@ def test_a_reused_derivative_buffer_changes_no_bit(muscle, monkeypatch):
 
 def test_absolute_tolerance_per_state():
     # a mapping from state-name prefix (the longest match counts) or one value per state
-    model = HipModel(muscle=EccerobotParams())
+    model = BodyModel(muscle=EccerobotParams())
     sched = Schedule.from_segments([(0.5, {}), (0.5, {"RQ": 2.0}), (0.5, {})])
     rec = simulate(model, sched)  # the ECCEROBOT default: 1e-6 rad/s on the spool speeds
     want = [1e-6 if n.startswith("w_") else 1e-9 for n in model.state_names]
@@ -303,13 +304,13 @@ def test_controller_sees_the_sensors_just_read():
         seen.append(sensors.copy())
         return np.zeros(4)
 
-    rec = simulate(HipModel(), Schedule.constant(1.0, {"RE2": 3.0}), controller=controller)
+    rec = simulate(BodyModel(), Schedule.constant(1.0, {"RE2": 3.0}), controller=controller)
     np.testing.assert_array_equal(np.array(seen), rec.sensor[:-1])
 
 
 def test_simulation_is_deterministic():
-    a = simulate(HipModel(muscle=EccerobotParams()), TWITCHES)
-    b = simulate(HipModel(muscle=EccerobotParams()), TWITCHES)
+    a = simulate(BodyModel(muscle=EccerobotParams()), TWITCHES)
+    b = simulate(BodyModel(muscle=EccerobotParams()), TWITCHES)
     np.testing.assert_array_equal(a.sensor, b.sensor)
 
 
@@ -334,7 +335,7 @@ def test_schedule_rejects_bad_input():
 
 
 def test_simulate_rejects_bad_input():
-    model, sched = HipModel(), Schedule.constant(1.0)
+    model, sched = BodyModel(), Schedule.constant(1.0)
     with pytest.raises(ValueError, match="method"):
         simulate(model, sched, method="Euler")
     with pytest.raises(ValueError, match="rtol"):
@@ -354,13 +355,13 @@ def test_simulate_rejects_bad_input():
     with pytest.raises(ValueError, match="activation must have shape"):
         model.rhs(np.zeros(4))
     with pytest.raises(ValueError, match="muscle"):
-        HipModel(muscle="hill")
+        BodyModel(muscle="hill")
 
 
 def test_closed_loop_schedule_ending_off_the_sample_grid():
     # the last sample (2.0 s) comes before the end (2.023 s): the controller is called there
     # too, and the run finishes; agreement with a tight solve_ivp run
-    model = HipModel()
+    model = BodyModel()
     schedule = Schedule.from_segments([(0.513, {}), (1.0, {"RE2": 2.0}), (0.51, {})])
     calls = []
 

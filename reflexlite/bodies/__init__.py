@@ -24,12 +24,12 @@ will find.
 
 Wiring a body into the model and the simulator (issue 13, phase 2)
 ------------------------------------------------------------------
-Nothing here is used by :class:`~reflexlite.model.HipModel` or
+Nothing here is used by :class:`~reflexlite.model.body_model.HipModel` or
 :func:`~reflexlite.simulation.simulate` yet. The plan:
 
 *Model.* A ``BodyModel(body, muscle, external)`` (a :class:`PlanarBody`
 and two muscle records) replaces the per-leg assembly of
-:meth:`HipModel.rhs`. Per limb it binds every law with
+:meth:`BodyModel.rhs`. Per limb it binds every law with
 ``params.bind(limb.hanging_lengths(gravity)[m])`` (exactly
 :func:`reflexlite.expected.bound_laws`) at offsets local to the limb,
 whose state is ``[q_1..q_n, dq_1..dq_n, muscle states in limb.all_names
@@ -40,13 +40,13 @@ states), so ``state_names``, ``extra=("kinematics",)`` and saved states do
 not change for the hip; the model exposes, per side, the index array of its
 limb's state in the global one (gather and scatter). Joint names: ``q_R`` and
 ``dq_R`` for a one-joint limb (the hip, as today), ``q_Rhip``, ``q_Rknee``,
-``dq_Rhip``, ... for longer chains. ``HipModel(BodyParams, ...)`` becomes
+``dq_Rhip``, ... for longer chains. ``BodyModel(BodyParams, ...)`` becomes
 ``BodyModel(hip_body(BodyParams), ...)`` with its constructor, ``body``,
 ``describe()`` and pickling kept. A one-joint limb's right-hand side is
-:class:`HipModel`'s bit for bit (``tests/test_bodies_hip.py``), and the
-hip's sensors use :func:`reflexlite.body.path_law`, the function the
+:class:`BodyModel`'s bit for bit (``tests/test_bodies_hip.py``), and the
+hip's sensors use :func:`reflexlite.bodies.hip.path_law`, the function the
 chain's pelvis-to-thigh paths call, so with the hip integrated as one state
-every recording stays bit-identical. Keep :meth:`HipModel.equilibrium`'s
+every recording stays bit-identical. Keep :meth:`BodyModel.equilibrium`'s
 Brent root for one-joint limbs (the rest state, bit for bit); chains use
 :func:`reflexlite.expected.rest_posture`. Energy:
 :meth:`Chain.kinetic_energy` + :meth:`Chain.potential_energy` + the laws'
@@ -71,8 +71,8 @@ to today; re-measure separate on it: the issue 12 note in
 *Channels.* Motor, sensor and actuator names come from the model:
 ``body.leg_actuators()`` (motors ``M_X``, sensors ``F_X`` then ``L_X``),
 ``body.external_actuators()``, ``body.actuators()`` (the schedule's
-columns). For the hip these are :data:`reflexlite.simulation.schedule.ACTUATORS`,
-:data:`reflexlite.model.MOTOR_NAMES` and :data:`~reflexlite.model.SENSOR_NAMES`
+columns). For the hip these are :data:`reflexlite.bodies.hip.ACTUATORS`,
+:data:`reflexlite.bodies.hip.MOTOR_NAMES` and :data:`~reflexlite.bodies.hip.SENSOR_NAMES`
 (tested), which stay as the hip's defaults; code that uses them asks the
 model instead. Split a name with :meth:`PlanarBody.split` (a look-up, not
 slicing).
@@ -114,7 +114,7 @@ reflex response.
 """
 
 from .chain import PELVIS, Chain, Joint, Segment
-from .hip import hip_body, hip_limb
+from .hip import HIP, BodyParams, LegParams, hip_body, hip_limb
 from .kinematics import frames
 from .leg import leg_body, leg_limb
 from .limb import Limb
@@ -124,8 +124,43 @@ from .planar import PlanarBody
 #: Bodies by name (the CLI's ``--body``).
 BODIES = {"hip": hip_body, "leg": leg_body}
 
+
+def make_body(body):
+    """The :class:`PlanarBody` a body is given as: a name, the hip's parameters or the body itself.
+
+    Parameters
+    ----------
+    body : str, BodyParams or PlanarBody
+        A name of :data:`BODIES`, a :class:`~reflexlite.bodies.hip.BodyParams`
+        (the thesis's hip with those mechanics) or a ``PlanarBody``.
+
+    Returns
+    -------
+    PlanarBody
+        ``body`` itself, or a new one.
+
+    Raises
+    ------
+    ValueError
+        If ``body`` is an unknown name or of another type.
+    """
+    if isinstance(body, PlanarBody):
+        return body
+    if isinstance(body, BodyParams):
+        return hip_body(body)
+    if isinstance(body, str) and body in BODIES:
+        return BODIES[body]()
+    if isinstance(body, str):
+        raise ValueError(f"body must be one of {', '.join(BODIES)}, got {body!r}")
+    raise ValueError(f"body must be a body name ({', '.join(BODIES)}), a BodyParams or a PlanarBody, "
+                     f"got {type(body).__name__}")
+
 __all__ = [
     "BODIES",
+    "HIP",
+    "BodyParams",
+    "LegParams",
+    "make_body",
     "PELVIS",
     "Chain",
     "Joint",

@@ -43,8 +43,8 @@ def assemble(chain, paths, kernels, gravity, index):
         joint = chain.joints[0]
         if all(law is not None for law in angle_laws) and not joint.stiffness and joint.limits is None:
             # one joint, no spring or limits, every path from the pelvis to the segment (the
-            # thesis's hip): HipModel's arithmetic in its order, with the angle laws of
-            # reflexlite.body; written out for the thesis's four muscles (two and two externals)
+            # thesis's hip): BodyModel's arithmetic in its order, with the angle laws of
+            # reflexlite.bodies.hip; written out for the thesis's four muscles (two and two externals)
             (gs,), (h,) = (gravity * s for s in chain.first_moments), chain.joint_inertias
             hip = _step_hip4 if len(paths) == 4 else _step_hip_loop
             return hip(tuple(zip(angle_laws, kernels)), gs, joint.damping, 1.0 / h, *index)

@@ -7,7 +7,7 @@
 Coordinates
 -----------
 The limb's frame has its first joint (the hip) at the origin, ``x`` forward
-and ``y`` up, as in :mod:`reflexlite.body`. Segment ``k`` (``k = 1..n``; the
+and ``y`` up, as in :mod:`reflexlite.bodies.hip`. Segment ``k`` (``k = 1..n``; the
 thigh, then the shank) hangs from joint ``k`` at its proximal end; joint
 ``k + 1`` sits at its distal end, ``length_k`` further along its long axis.
 The joint angle ``q_k`` is the rotation of segment ``k`` relative to segment

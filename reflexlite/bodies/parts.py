@@ -38,7 +38,7 @@ class Segment:  # dataclass fields: numpydoc ignore=PR02
         uniform rod's, ``mass * length**2 / 12``.
     joint_inertia : float or None
         Instead of ``inertia``: the moment of inertia about the proximal
-        joint (what :class:`reflexlite.body.LegParams` gives for the thigh),
+        joint (what :class:`reflexlite.bodies.hip.LegParams` gives for the thigh),
         at least ``mass * com**2``. Given this way it enters the equations
         exactly as given (the thesis hip's right-hand side, bit for bit).
     """

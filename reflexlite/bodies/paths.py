@@ -36,7 +36,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as check
-from ..body import path_law as hip_path_law
 from .chain import Chain
 
 _MIN_PIECE = 1e-6  # m: neighbouring points closer than this at the hanging posture are rejected
@@ -172,7 +171,7 @@ def _one_piece(piece, constant, n):
     # the loop of _pieces unrolled for one piece on a chain of one or two segments
     fa, ua, va, fb, ub, vb, _ = piece
     if fa == 0 and fb == 1:  # pelvis to the first segment: the thesis hip's path law
-        hip = hip_path_law((ua, -va), (ub, vb))
+        hip = hinge_law((ua, -va), (ub, vb))
 
         if n == 1:
 
@@ -212,11 +211,46 @@ def _one_piece(piece, constant, n):
     return law
 
 
+def hinge_law(origin, insertion):
+    """The geometry of a straight path across one hinge, as a function of the joint angle.
+
+    A path from a point fixed to the pelvis to a point on a one-joint
+    chain's segment (every muscle of the thesis's hip): the one law of such a
+    path, which :func:`angle_law` returns and the right-hand side calls for
+    every such muscle at every evaluation.
+
+    Parameters
+    ----------
+    origin : (float, float)
+        Pelvis point ``(ox, oy)`` (world coordinates relative to the hinge).
+    insertion : (float, float)
+        Segment point ``(u, v)`` (segment coordinates).
+
+    Returns
+    -------
+    callable
+        ``path(cos_q, sin_q) -> (length, dlength_dq)`` in m and m/rad, for
+        floats or arrays.
+    """
+    (ox, oy), (u, v) = origin, insertion
+    # The squared length |u f + v d - o|^2 (f = (cos q, sin q), d = (sin q, -cos q)) is
+    # a + b cos q + e sin q: half the operations of forming the vector, on the hot path
+    # (the cancellation in a costs under one digit for the hip's paths, a/length^2 < 10)
+    a, b, e = u * u + v * v + ox * ox + oy * oy, 2.0 * (oy * v - ox * u), -2.0 * (ox * v + oy * u)
+
+    def path(cos_q, sin_q):
+        length = (a + b * cos_q + e * sin_q) ** 0.5
+        return length, (e * cos_q - b * sin_q) / (length + length)
+
+    return path
+
+
+
 def angle_law(path, chain):
     """The hip's path law in ``(cos q, sin q)`` for a path on a one-joint chain, or None.
 
     A path of one straight piece from the pelvis to the chain's one segment
-    (every muscle of the thesis's hip) is :func:`reflexlite.body.path_law`:
+    (every muscle of the thesis's hip) is :func:`hinge_law`:
     ``law(cos_q, sin_q) -> (length, dl_dq)``, one call where :func:`path_law`
     makes two. None for any other path (via points, another chain).
 
@@ -243,7 +277,7 @@ def angle_law(path, chain):
     if chain.n_joints != 1 or len(pieces) != 1 or constant != 0.0:
         return None
     _, ua, va, _, ub, vb, _ = pieces[0]
-    return hip_path_law((ua, -va), (ub, vb))
+    return hinge_law((ua, -va), (ub, vb))
 
 
 def spanned_joints(path, chain):

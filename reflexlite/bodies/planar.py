@@ -11,7 +11,7 @@ channels: the hip's Quadriceps of the right leg is ``"RQ"`` (channels
 ``M_RQ``, ``F_RQ``, ``L_RQ``), the leg's right hamstrings ``"RHAM"``.
 :meth:`PlanarBody.leg_actuators` and :meth:`PlanarBody.external_actuators`
 list them in the thesis's order (all limbs' muscles, then all externals),
-which is :data:`reflexlite.simulation.schedule.ACTUATORS` for the thesis's hip.
+which is :data:`reflexlite.bodies.hip.ACTUATORS` for the thesis's hip.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .. import _validate as check
-from ..channels import HIP, Channels
+from ..channels import Channels
 from .chain import Chain
 from .limb import Limb
 from .parts import Joint, Segment
@@ -164,9 +164,7 @@ class PlanarBody:  # dataclass fields: numpydoc ignore=PR02
         the one that lengthens it most over a 0.5 s, 1 N pulse from rest
         (:func:`reflexlite.expected.stretch_response`, relaxed Hill
         muscles); a muscle no ``stretches`` entry names gets the external
-        that lengthens it most. For :func:`~reflexlite.bodies.hip.hip_body`
-        this is :data:`reflexlite.channels.HIP` itself (any body whose
-        names equal the hip's gets that object).
+        that lengthens it most (the thesis's hip: :data:`~reflexlite.bodies.hip.HIP`).
 
         Returns
         -------
@@ -270,4 +268,4 @@ def _channels(body):
             label[side + m] = labels.get(m, m)
             limb_of[side + m] = side
     names = Channels(tuple(leg), tuple(external), antagonist, stretcher, limb_of, label)
-    return HIP if names == HIP else names  # the thesis's hip has one record of its names
+    return names

@@ -71,7 +71,7 @@ def passive_law(gs, inv_h, joint):
     -------
     passive : callable
         ``passive(F, q, w)``: gravity, damping, spring and limits, N m, summed
-        as :class:`reflexlite.model.HipModel` sums them (``-m g c sin q - b
+        as :class:`reflexlite.model.body_model.HipModel` sums them (``-m g c sin q - b
         w``, then the rest), so that subtracting the muscles' torques and
         multiplying by ``1 / h_1`` is its arithmetic, bit for bit.
     inv_h : float

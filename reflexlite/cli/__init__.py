@@ -42,8 +42,8 @@ import argparse
 import os
 import sys
 
-from .. import __version__
 from .._atomic import OutputError
+from .._version import __version__
 from ._args import _EXIT_TEXT, EXIT_CODES, FIGURE_FORMATS, _Parser, _UsageError
 from .animate import MAX_FRAMES, _add_animate_parser, _run_animate
 from .experiment import _add_experiment_parser, _run_experiment

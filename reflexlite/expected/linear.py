@@ -71,7 +71,7 @@ def bound_laws(limb, gravity, muscle="hill", external=None):
 
     Each law is ``params.bind(hanging_length)`` with the lengths of
     :meth:`~reflexlite.bodies.limb.Limb.hanging_lengths`, as
-    :class:`reflexlite.model.HipModel` binds its muscles. External muscles
+    :class:`reflexlite.model.body_model.HipModel` binds its muscles. External muscles
     default to ``HillParams()``.
 
     Parameters

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validate import choice
-from ..channels import HIP
+from ..bodies.hip import HIP
 
 #: Muscle models with an expected table, and whether it has the inhibitory
 #: antagonist-force connection (the module docstring says why).

@@ -14,11 +14,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from .. import _validate as check
-from ..bodies import BODIES, PlanarBody
-from ..body import BodyParams
-from ..channels import HIP
+from ..bodies import PlanarBody, make_body
+from ..bodies.hip import HIP, BodyParams
 from ..learning.learner import RULES, ConnectivityLearner, seeded_rule
-from ..model import BodyModel, HipModel
+from ..model import BodyModel
 from ..muscles import MUSCLE_MODELS, muscle_params
 from ..protocol import ProtocolParams
 from ..reflex import Q_UNITS
@@ -55,7 +54,7 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
     body : {"hip", "leg"} or BodyParams or PlanarBody
         The body: a name of :data:`reflexlite.bodies.BODIES` (``"hip"``, the
         thesis's, or ``"leg"``, the six-muscle leg with a knee), the hip
-        with other mechanics (a :class:`~reflexlite.body.BodyParams`) or any
+        with other mechanics (a :class:`~reflexlite.bodies.hip.BodyParams`) or any
         :class:`~reflexlite.bodies.PlanarBody`. On a body other than the
         hip the learned signs are checked against the table its mechanics
         predict (:func:`reflexlite.expected.predict`), not the thesis's.
@@ -123,11 +122,8 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
         check.choice("rule", self.rule, set(RULES))
         if not isinstance(self.protocol, ProtocolParams):
             raise ValueError(f"protocol must be a ProtocolParams, got {type(self.protocol).__name__}")
-        if isinstance(self.body, str):
-            check.choice("body", self.body, set(BODIES))
-        elif not isinstance(self.body, (BodyParams, PlanarBody)):
-            raise ValueError(f"body must be a body name ({', '.join(BODIES)}), a BodyParams or a PlanarBody, "
-                             f"got {type(self.body).__name__}")
+        if not isinstance(self.body, PlanarBody):
+            make_body(self.body)  # raises for an unknown name or another type
         known_params = tuple(MUSCLE_MODELS.values())
         if self.muscle_params is not None and not isinstance(self.muscle_params, known_params):
             kinds = " or ".join(cls.__name__ for cls in MUSCLE_MODELS.values())
@@ -163,11 +159,11 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
 
     @property
     def is_hip(self):  # property: numpydoc ignore=RT01
-        """Whether the body is the thesis's hip (by name or as a :class:`~reflexlite.body.BodyParams`)."""
+        """Whether the body is the thesis's hip (by name or as a :class:`~reflexlite.bodies.hip.BodyParams`)."""
         return isinstance(self.body, BodyParams) or self.body == "hip"
 
     def planar_body(self):
-        """The body as a :class:`~reflexlite.bodies.PlanarBody`.
+        """The body as a :class:`~reflexlite.bodies.PlanarBody` (:func:`~reflexlite.bodies.make_body`).
 
         Returns
         -------
@@ -175,12 +171,10 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
             ``body`` itself if it is one, else the body of that name or the
             hip with those mechanics (a new object on every call).
         """
-        if isinstance(self.body, PlanarBody):
-            return self.body
-        return BODIES["hip"](self.body) if isinstance(self.body, BodyParams) else BODIES[self.body]()
+        return make_body(self.body)
 
     def names(self):
-        """The body's channel names (:data:`~reflexlite.channels.HIP` for the hip).
+        """The body's channel names (:data:`~reflexlite.bodies.hip.HIP` for the hip).
 
         Returns
         -------
@@ -206,17 +200,13 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
         return muscle_params(self.muscle)
 
     def model(self):
-        """The model of this configuration: a :class:`HipModel` for the hip, else a :class:`BodyModel`.
+        """The model of this configuration: the body with the leg muscles of :meth:`leg_muscle_params`.
 
         Returns
         -------
         BodyModel
-            The body with the leg muscles of :meth:`leg_muscle_params`.
         """
-        if self.is_hip:
-            hip = self.body if isinstance(self.body, BodyParams) else None
-            return HipModel(hip, self.leg_muscle_params())
-        return BodyModel(self.planar_body(), self.leg_muscle_params())
+        return BodyModel(self.body, self.leg_muscle_params())
 
     def stretched_muscles(self):
         """The leg muscles the reflex test stretches (``reflex_muscles``, default every leg muscle).

@@ -43,6 +43,7 @@ import sys
 from pathlib import Path
 
 from .._atomic import OutputError, fsync_directory, is_stale, remove_stale
+from .._version import __version__
 
 __all__ = ["MANIFEST", "OutputSet", "verify_output"]
 
@@ -283,8 +284,6 @@ class OutputSet:
         return self.staging / name
 
     def _manifest(self, written, extra):
-        from .. import __version__
-
         numpy, scipy = sys.modules.get("numpy"), sys.modules.get("scipy")
         return {
             "format": _FORMAT,

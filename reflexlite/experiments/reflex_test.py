@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..channels import HIP, Channels
+from ..bodies.hip import HIP
+from ..channels import Channels
 from ..protocol import reflex_stimulus
 from ..recording.record import Recording
 from ..reflex import ReflexController

@@ -26,7 +26,7 @@ import warnings
 from dataclasses import dataclass, replace
 
 from .. import _validate as check
-from ..channels import HIP
+from ..bodies.hip import HIP
 from ..expected.thesis import ConnectivityCheck, check_connectivity
 from ..learning.learner import ConnectivityLearner
 from ..protocol import ProtocolParams, ProtocolPlan, learning_schedule

@@ -6,10 +6,9 @@ import warnings
 
 import numpy as np
 
-from ..body import BodyParams
+from ..bodies.hip import BodyParams
 from ._common import subscript
-from .chain_pose import layout_from_metadata
-from .pose import HipLayout
+from .pose import BodyLayout, layout_from_metadata
 
 #: Grey of a relaxed muscle; an active one moves towards its own colour.
 _RELAXED = np.array([0.78, 0.78, 0.78])
@@ -32,7 +31,7 @@ class Column:
             if layout is None:
                 warnings.warn("the recording carries no body parameters (metadata['model']['body']); "
                               "drawing the default BodyParams()", RuntimeWarning, stacklevel=3)
-                layout, recover = HipLayout(BodyParams()), False
+                layout, recover = BodyLayout(BodyParams()), False
         self.layout = layout
         self.limbs = tuple(layout.limbs) if limbs is None else tuple(limbs)
         if not self.limbs:

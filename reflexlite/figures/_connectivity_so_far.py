@@ -7,7 +7,7 @@ import warnings
 import numpy as np
 
 from .. import _validate as check
-from ..channels import HIP
+from ..bodies.hip import HIP
 
 
 class ConnectivitySoFar:

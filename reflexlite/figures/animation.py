@@ -11,11 +11,11 @@ panel shows the quantified connectivity Q of that learner refitted on the
 recording up to each frame, so the matrix fills in twitch by twitch.
 
 The body is drawn from a *layout* (:mod:`reflexlite.figures.pose`); by
-default the body of the recording's metadata (the hip, or any planar body
-such as the six-muscle leg: :mod:`reflexlite.figures.chain_pose`). Joint angles come from the
-recording's ``q_*`` channels (``simulate(..., extra=("kinematics",))``); a
-simulated recording without them has them recovered exactly from the
-Quadriceps and Biceps lengths.
+default the body of the recording's metadata (the hip, the six-muscle leg,
+any planar body). Joint angles come from the recording's ``q_*`` channels
+(``simulate(..., extra=("kinematics",))``); a simulated recording without
+them has them recovered from its muscle lengths
+(:meth:`~reflexlite.figures.pose.BodyLayout.recover_angles`).
 
 :class:`RecordingAnimation` renders to an offline HTML player
 (:meth:`~RecordingAnimation.to_html`), a GIF (Pillow) or an MP4 (ffmpeg).
@@ -44,12 +44,9 @@ def animate(recordings, *, titles=None, layout=None, limbs=None, start=None, sto
         Column titles.
     layout : object, optional
         How to draw the body (see :mod:`reflexlite.figures.pose`); default
-        the :class:`~reflexlite.figures.pose.HipLayout` of each recording's
-        ``metadata["model"]["body"]``, else the
-        :class:`~reflexlite.figures.chain_pose.ChainLayout` of its
-        ``metadata["model"]["planar_body"]`` (the leg, any planar body), or
-        the hip of ``BodyParams()`` with a warning when the recording
-        carries neither.
+        the :class:`~reflexlite.figures.pose.BodyLayout` of the body each
+        recording's metadata describes, or the hip of ``BodyParams()`` with
+        a warning when it describes none.
     limbs : sequence, optional
         Limbs to draw (default all of the layout's, e.g. ``("R", "L")``).
     start, stop : float, optional

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..channels import HIP
+from ..bodies.hip import HIP
 from ..stats import wilson_interval
 from ._common import new_figure, subscript
 

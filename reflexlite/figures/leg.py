@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._common import new_figure, subscript
-from .chain_pose import ChainLayout
+from .pose import BodyLayout
 
 
 def fig_leg_body(body, side="R", fig=None, *, externals=False):
@@ -28,7 +28,7 @@ def fig_leg_body(body, side="R", fig=None, *, externals=False):
     -------
     Figure
     """
-    layout = ChainLayout(body)
+    layout = BodyLayout(body)
     limb = body.limb(side)
     q = limb.chain.hanging_posture(body.gravity)
     pose = layout.pose(side, q)
@@ -170,7 +170,7 @@ def fig_stretch_response(recording, side, stretcher, commands, fig=None, *, loop
                if n.startswith("L_" + side) and "M_" + n[2:] in recording.motor_names]
     for name in lengths:
         x = recording.channel(name)
-        left.plot(recording.time, 1e3 * (x - x[0]), color=ChainLayout.colour(name[2:]),
+        left.plot(recording.time, 1e3 * (x - x[0]), color=BodyLayout.colour(name[2:]),
                   label=subscript(name))
     left.set_xlabel("time (s)")
     left.set_ylabel("length change (mm)")

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..body import insertion_position
-from ..channels import HIP
+from ..bodies.hip import HIP, hip_limb
+from ..bodies.paths import point_positions
 from ._common import new_figure, subscript
 
 
@@ -223,15 +223,14 @@ def fig4_hip_model(body, fig=None):
     styles = {"Q": ("firebrick", "Quadriceps"), "B": ("navy", "Biceps"), "E1": ("darkorange", "Ext1"),
               "E2": ("seagreen", "Ext2")}
     for ax, side in zip(axes, ("R", "L")):
-        leg = body.leg(side)
-        tip = insertion_position((0.0, leg.length), 0.0)
+        limb = hip_limb(body.leg(side))
+        tip = limb.chain.joint_positions([0.0])[-1]
         ax.plot([0, tip[0]], [0, tip[1]], color="0.4", lw=10, solid_capstyle="round", alpha=0.5, zorder=1)
         ax.plot([-0.12, 0.12], [0.12, 0.12], color="0.3", lw=6)  # pelvis
         ax.text(0.0, 0.15, "pelvis", ha="center", fontsize=8)
         ax.plot([0], [0], marker="o", ms=10, mfc="w", mec="k", zorder=3)
-        for m in leg.muscle_names():
-            origin, insertion = leg.attachments(m)
-            end = insertion_position(insertion, 0.0)
+        for m in limb.all_names:
+            origin, end = point_positions(limb.path(m), limb.chain, [0.0])
             colour, label = styles[m]
             ax.plot([origin[0], end[0]], [origin[1], end[1]], ls="--", color=colour, lw=1.5, zorder=2)
             ax.plot([origin[0], end[0]], [origin[1], end[1]], "o", color=colour, ms=6, zorder=3)

@@ -1,32 +1,30 @@
 """What a body looks like at one instant: the small description the animation draws.
 
-The animation (:mod:`reflexlite.figures.animation`) knows nothing about hips.
-It asks a *layout* for the pose of each limb at the recorded joint angles and
-draws what it gets: a chain of rigid segments through the hinges, and every
-muscle as a polyline through its attachment (and via) points, all in world
-coordinates. A body plugs in by providing a layout:
+The animation (:mod:`reflexlite.figures.animation`) asks a *layout* for the
+pose of each limb at the recorded joint angles and draws what it gets: a
+chain of rigid segments through the hinges, and every muscle as a polyline
+through its attachment (and via) points, all in world coordinates.
+:class:`BodyLayout` is the layout of any :class:`~reflexlite.bodies.PlanarBody`
+(the thesis's hip, the six-muscle leg), drawn from the body itself:
 
 ``limbs``
-    Tuple of limb keys, one drawing panel each (the hip: ``("R", "L")``).
+    Tuple of limb keys, one drawing panel each (``("R", "L")``).
 ``label(limb)``
     Panel title.
 ``angle_channels(limb)``
     Recording channels holding the limb's joint angles in radians, in the
-    order ``pose`` takes them (the hip: ``("q_R",)``).
+    order ``pose`` takes them (the hip: ``("q_R",)``; the leg:
+    ``("q_Rhip", "q_Rknee")``).
 ``muscles(limb)``
     Names of the limb's muscles; the recording's channels ``M_<name>`` and
     ``F_<name>`` (where present) give each one's activation and force.
 ``colour(muscle)``
-    A matplotlib colour for the muscle.
+    A matplotlib colour for the muscle (:data:`MUSCLE_COLOURS`).
 ``pose(limb, angles)``
     A :class:`LimbPose` at those joint angles.
-``recover_angles(recording)`` (optional)
-    The joint-angle channels computed from other channels, for recordings
-    that lack them; raises :class:`ValueError` when it cannot.
-
-A planar serial-chain leg (hip, knee, two-joint muscles) is the same thing
-with two angles per limb, a three-point chain and muscles whose insertion
-depends on both angles.
+``recover_angles(recording)``
+    The joint-angle channels computed from the muscle lengths, for
+    recordings that lack them.
 """
 
 from __future__ import annotations
@@ -35,10 +33,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..body import SIDES, BodyParams, LegParams, insertion_position
+from ..bodies import PELVIS, BodyParams, LegParams, PlanarBody, hip_body
+from ..bodies.paths import moment_arms, path_length, point_positions
 
-#: Colours of the hip's muscles, as in Figure 4.
-HIP_COLOURS = {"Q": "firebrick", "B": "navy", "E1": "darkorange", "E2": "seagreen"}
+#: Colours of the muscles by code: the hip's as in Figure 4; on the leg flexors warm, extensors
+#: cool, the two-joint muscles darker; external muscles orange and green.
+MUSCLE_COLOURS = {"Q": "firebrick", "B": "navy", "HF": "firebrick", "HE": "navy", "KE": "royalblue",
+                  "KF": "salmon", "RF": "darkred", "HAM": "midnightblue", "E1": "darkorange",
+                  "E2": "seagreen", "E3": "orange", "E4": "mediumseagreen"}
+
+#: Largest length mismatch (m) :meth:`BodyLayout.recover_angles` accepts: more means the recording
+#: was not made with this body's geometry.
+RECOVERY_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -74,199 +80,240 @@ class LimbPose:
         return np.vstack([self.chain, self.ground, *self.muscles.values()])
 
 
-class HipLayout:
-    """The layout of :class:`~reflexlite.model.HipModel`'s two-leg hip.
+def _joint_channels(side, limb):
+    # as reflexlite.model names them: q_R for a one-joint limb, q_Rhip, q_Rknee, ... for longer chains
+    if limb.chain.n_joints == 1:
+        return (f"q_{side}",)
+    return tuple(f"q_{side}{j.name}" for j in limb.chain.joints)
 
-    Each leg is its own panel with the hip hinge at the origin, as in
-    Figure 4: one segment (the thigh) hanging from the hinge, the pelvis
-    above it, and four straight muscles, the Quadriceps and Biceps from the
-    pelvis and the two external muscles from their world anchors.
+
+def _hip_params(data):
+    # a BodyParams from its asdict() form (lists for tuples, as a saved file reads back)
+    legs = {side: LegParams(**{k: tuple(v) if isinstance(v, list) else v for k, v in data[side].items()})
+            for side in ("right", "left")}
+    return BodyParams(right=legs["right"], left=legs["left"], gravity=data.get("gravity", 9.81))
+
+
+class BodyLayout:
+    """The layout of a :class:`~reflexlite.bodies.PlanarBody`, one panel per limb.
 
     Parameters
     ----------
-    body : BodyParams
+    body : PlanarBody or BodyParams
+        The body drawn (a ``BodyParams``: the thesis's hip with those mechanics).
+
+    Raises
+    ------
+    ValueError
+        If ``body`` is neither.
     """
 
-    limbs = SIDES
-
     def __init__(self, body):
-        if not isinstance(body, BodyParams):
-            raise ValueError(f"body must be a BodyParams, got {type(body).__name__}")  # noqa: TRY004
+        if isinstance(body, BodyParams):
+            body = hip_body(body)
+        if not isinstance(body, PlanarBody):
+            raise ValueError(f"body must be a PlanarBody or a BodyParams, "  # noqa: TRY004
+                             f"got {type(body).__name__}")
         self.body = body
+        self.limbs = tuple(body.sides)
 
     @classmethod
     def from_metadata(cls, metadata):
-        """The layout of the body stored in a simulated recording's metadata.
+        """The layout of the body a simulated recording's metadata describes, or None.
+
+        Reads ``metadata["model"]["planar_body"]`` (what
+        :meth:`~reflexlite.model.BodyModel.describe` writes) or, in a recording
+        of the hip without it, the hip's parameters ``metadata["model"]["body"]``.
 
         Parameters
         ----------
         metadata : dict
-            A recording's metadata, with the model's parameters under
-            ``metadata["model"]["body"]`` (as :func:`reflexlite.simulation.simulate` writes).
+            A recording's metadata.
 
         Returns
         -------
-        HipLayout or None
+        BodyLayout or None
             ``None`` when the metadata holds no body.
+
+        Raises
+        ------
+        ValueError
+            If the body described there is malformed.
         """
-        body = (metadata.get("model") or {}).get("body") if isinstance(metadata, dict) else None
-        if not isinstance(body, dict):
-            return None
-        try:
-            legs = {side: LegParams(**{k: tuple(v) if isinstance(v, list) else v
-                                       for k, v in body[side].items()})
-                    for side in ("right", "left")}
-            return cls(BodyParams(right=legs["right"], left=legs["left"], gravity=body.get("gravity", 9.81)))
-        except (KeyError, TypeError) as exc:
-            raise ValueError(f"metadata['model']['body'] is not a BodyParams record: {exc}") from None
+        model = (metadata.get("model") or {}) if isinstance(metadata, dict) else {}
+        model = model if isinstance(model, dict) else {}
+        planar, hip = model.get("planar_body"), model.get("body")
+        if isinstance(planar, dict):
+            return cls(PlanarBody.from_dict(planar))
+        if isinstance(hip, dict):
+            try:
+                return cls(_hip_params(hip))
+            except (KeyError, TypeError) as exc:
+                raise ValueError(f"metadata['model']['body'] is not a BodyParams record: {exc}") from None
+        return None
+
+    def _limb(self, limb):
+        if limb not in self.limbs:
+            raise ValueError(f"limb must be one of {', '.join(self.limbs)}, got {limb!r}")
+        return self.body.limb(limb)
 
     def label(self, limb):
-        """The leg's name, for panel titles.
+        """``"right leg"``, ``"left leg"``, or the side's name.
 
         Parameters
         ----------
-        limb : {"R", "L"}
-            The leg.
+        limb : str
+            A side of the body (``"R"``).
 
         Returns
         -------
         str
-            ``"right leg"`` or ``"left leg"``.
-
-        Raises
-        ------
-        ValueError
-            If ``limb`` is not ``"R"`` or ``"L"``.
         """
-        return {"R": "right leg", "L": "left leg"}[self._side(limb)]
+        self._limb(limb)
+        return {"R": "right leg", "L": "left leg"}.get(limb, limb)
 
     def angle_channels(self, limb):
-        """The recording channel of the leg's hip angle.
+        """The limb's joint-angle channels (``q_R`` on the hip, ``q_Rhip``, ``q_Rknee`` on the leg).
 
         Parameters
         ----------
-        limb : {"R", "L"}
-            The leg.
+        limb : str
+            A side of the body (``"R"``).
 
         Returns
         -------
         tuple of str
-            ``("q_R",)`` or ``("q_L",)``: the hip angle, as
-            :func:`reflexlite.simulation.simulate` records it.
-
-        Raises
-        ------
-        ValueError
-            If ``limb`` is not ``"R"`` or ``"L"``.
         """
-        return (f"q_{self._side(limb)}",)
+        return _joint_channels(limb, self._limb(limb))
 
     def muscles(self, limb):
-        """The names of the leg's muscles.
+        """The limb's muscles then external muscles, side first (``RQ``, ..., ``RE2``).
 
         Parameters
         ----------
-        limb : {"R", "L"}
-            The leg.
+        limb : str
+            A side of the body (``"R"``).
 
         Returns
         -------
         tuple of str
-            ``("RQ", "RB", "RE1", "RE2")`` for the right leg, likewise for the
-            left.
-
-        Raises
-        ------
-        ValueError
-            If ``limb`` is not ``"R"`` or ``"L"``.
         """
-        side = self._side(limb)
-        return tuple(side + m for m in LegParams.muscle_names())
+        return tuple(limb + m for m in self._limb(limb).all_names)
 
-    def colour(self, muscle):
-        """The Figure 4 colour of a muscle (``"RQ"``: firebrick, ...).
+    @staticmethod
+    def colour(muscle):
+        """The colour of a muscle (:data:`MUSCLE_COLOURS` by its code; grey if unknown).
 
         Parameters
         ----------
         muscle : str
-            A muscle name with its side prefix, e.g. ``"RQ"`` or ``"LE1"``.
+            Side and code (``"RQ"``, ``"LHF"``).
 
         Returns
         -------
         str
-            A matplotlib colour; ``"0.3"`` (grey) for an unknown muscle.
         """
-        return HIP_COLOURS.get(muscle[1:], "0.3")
+        return MUSCLE_COLOURS.get(muscle[1:], "0.3")
 
     def pose(self, limb, angles):
-        """The leg at hip angle ``angles[0]`` (radians; 0 hanging, positive flexion).
+        """The limb at joint angles ``angles`` (rad).
 
         Parameters
         ----------
-        limb : {"R", "L"}
-        angles : sequence of one float
+        limb : str
+            A side of the body.
+        angles : sequence of float
+            One angle per joint of the limb.
 
         Returns
         -------
         LimbPose
         """
-        side = self._side(limb)
-        (q,) = angles
-        leg = self.body.leg(side)
-        tip = insertion_position((0.0, leg.length), q)
-        muscles = {}
-        for m in leg.muscle_names():
-            origin, insertion = leg.attachments(m)
-            muscles[side + m] = np.array([origin, insertion_position(insertion, q)], dtype=float)
-        top = max(leg.quadriceps_origin[1], leg.biceps_origin[1])
-        half = 1.5 * max(abs(leg.quadriceps_origin[0]), abs(leg.biceps_origin[0]))
-        return LimbPose(chain=np.array([(0.0, 0.0), tip], dtype=float), hinges=np.zeros((1, 2)),
+        lb = self._limb(limb)
+        q = np.asarray(angles, dtype=float)
+        if q.shape != (lb.chain.n_joints,):
+            raise ValueError(f"angles must hold {lb.chain.n_joints} joint angles, got {q.shape}")
+        chain = lb.chain.joint_positions(q)
+        muscles = {limb + m: point_positions(lb.path(m), lb.chain, q) for m in lb.all_names}
+        pelvic = [p for m in lb.muscle_names for f, p in lb.path(m).points if f == PELVIS]
+        top = max([y for _, y in pelvic] + [0.05])
+        half = 1.5 * max([abs(x) for x, _ in pelvic] + [0.05])
+        return LimbPose(chain=np.asarray(chain, dtype=float), hinges=np.asarray(chain[:-1], dtype=float),
                         muscles=muscles, ground=np.array([(-half, top), (half, top)], dtype=float))
 
     def recover_angles(self, recording):
-        """Hip angles from the Quadriceps and Biceps lengths, for recordings without ``q_R``, ``q_L``.
+        """Joint angles from the leg-muscle lengths, for the limbs whose angle channels are missing.
 
-        A straight muscle from world point ``o`` to thigh point ``p`` has
-        ``L^2 = |o|^2 + |p|^2 - 2 (o_x u - o_y v) cos q - 2 (o_x v + o_y u) sin q``
-        with ``p = (u, v)``: linear in ``(cos q, sin q)``. Two muscles give two
-        such equations, solved exactly for each sample; ``q = atan2(sin, cos)``.
-        Valid only for recordings made with this body's geometry.
+        Per sample, Gauss-Newton on ``sum_m (l_m(q) - L_m)^2`` from the
+        hanging posture, with the paths' own lengths and moment arms
+        (:func:`~reflexlite.bodies.paths.path_length`): exact for the hip,
+        whose two straight muscles fix its one angle, and for any limb with
+        at least as many muscles as joints. Valid only for recordings made
+        with this body's geometry; a mismatch above
+        :data:`RECOVERY_TOLERANCE` is refused.
 
         Parameters
         ----------
         recording : Recording
-            With channels ``L_XQ`` and ``L_XB`` for every leg ``X`` lacking ``q_X``.
+            With the length channels ``L_<muscle>`` of every limb lacking its angles.
 
         Returns
         -------
         dict of str to ndarray
-            ``{"q_R": ..., "q_L": ...}`` for the legs lacking them.
+            The recovered angle channels (``{"q_R": ..., "q_L": ...}`` on the hip).
 
         Raises
         ------
         ValueError
-            If a length channel needed is missing.
+            If a length channel needed is missing, or the lengths fit no posture of this body.
         """
         out = {}
-        for side in SIDES:
-            if f"q_{side}" in recording.sensor_names:
+        for side in self.limbs:
+            limb = self.body.limb(side)
+            wanted = _joint_channels(side, limb)
+            if all(c in recording.sensor_names for c in wanted):
                 continue
-            need = [f"L_{side}Q", f"L_{side}B"]
+            need = [f"L_{side}{m}" for m in limb.muscle_names]
             missing = [n for n in need if n not in recording.sensor_names]
             if missing:
-                raise ValueError(f"cannot recover q_{side}: the recording lacks {', '.join(missing)}")
-            leg = self.body.leg(side)
-            rows, rhs = [], []
-            for m, name in zip(("Q", "B"), need):
-                (ox, oy), (u, v) = leg.attachments(m)
-                rows.append((-2.0 * (ox * u - oy * v), -2.0 * (ox * v + oy * u)))
-                rhs.append(recording.channel(name) ** 2 - (ox * ox + oy * oy + u * u + v * v))
-            cos_sin = np.linalg.solve(np.array(rows), np.vstack(rhs))
-            out[f"q_{side}"] = np.arctan2(cos_sin[1], cos_sin[0])
+                raise ValueError(f"cannot recover {', '.join(wanted)}: the recording lacks {', '.join(missing)}")
+            target = np.array([recording.channel(n) for n in need])
+            q = _solve_posture(limb, target)
+            out.update(zip(wanted, q))
         return out
 
-    @staticmethod
-    def _side(limb):
-        if limb not in SIDES:
-            raise ValueError(f"limb must be one of {', '.join(SIDES)}, got {limb!r}")
-        return limb
+
+def _solve_posture(limb, target, iterations=50):
+    # Gauss-Newton per sample (vectorised): l(q) ~ l(q0) - R (q - q0), R the moment arms
+    paths, chain = [limb.path(m) for m in limb.muscle_names], limb.chain
+    q = np.zeros((chain.n_joints, target.shape[1]))
+    for _ in range(iterations):
+        residual = np.array([path_length(p, chain, q) for p in paths]) - target
+        grad = -np.array([moment_arms(p, chain, q) for p in paths])  # dl/dq: (m, n, T)
+        normal = np.einsum("mnt,mkt->tnk", grad, grad)
+        step = np.linalg.solve(normal, -np.einsum("mnt,mt->tn", grad, residual)[..., None])[..., 0].T
+        q = q + step
+        if np.max(np.abs(step)) < 1e-13:
+            break
+    residual = np.array([path_length(p, chain, q) for p in paths]) - target
+    worst = float(np.max(np.abs(residual)))
+    if not worst <= RECOVERY_TOLERANCE:
+        raise ValueError(f"the muscle lengths fit no posture of this body (off by {worst:.3g} m): "
+                         "the recording was made with another geometry")
+    return q
+
+
+def layout_from_metadata(metadata):
+    """The :class:`BodyLayout` of the body in a recording's metadata, or None.
+
+    Parameters
+    ----------
+    metadata : dict
+        A recording's metadata.
+
+    Returns
+    -------
+    BodyLayout or None
+        ``None`` if it describes no body.
+    """
+    return BodyLayout.from_metadata(metadata)

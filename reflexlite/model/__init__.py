@@ -7,7 +7,7 @@ muscles (always Hill: they stand for the environment, not the robot). It
 knows the layout of the ODE state, builds the right-hand side for a fixed set
 of activations, for the whole body or limb by limb, and turns states into
 sensor channels. :class:`HipModel` is the thesis's two-leg hip, built from a
-:class:`~reflexlite.body.BodyParams` as it always was. Simulating is a
+:class:`~reflexlite.bodies.hip.BodyParams` as it always was. Simulating is a
 separate function, :func:`reflexlite.simulation.simulate`; the integrators see only a
 right-hand side ``f(t, y)``, never the model. The package holds one class a
 module: ``body_model`` (:class:`BodyModel`, with its sensors, static torques
@@ -70,6 +70,5 @@ muscle kernels and the integrators stay as they are.
 """
 
 from .body_model import BodyModel
-from .hip_model import MOTOR_NAMES, SENSOR_NAMES, HipModel
 
-__all__ = ["MOTOR_NAMES", "SENSOR_NAMES", "BodyModel", "HipModel"]
+__all__ = ["BodyModel"]

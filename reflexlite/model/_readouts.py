@@ -52,7 +52,7 @@ def static_torque(model, limb, q, activation):
     if chain.n_joints == 1:
         q = float(q)
         c, s_ = math.cos(q), math.sin(q)
-        torque = -model.planar.gravity * chain.first_moments[0] * s_
+        torque = -model.body.gravity * chain.first_moments[0] * s_
         joint = chain.joints[0]
         if joint.stiffness or joint.limits is not None:
             torque += float(joint.torque_law()(q, 0.0))
@@ -66,7 +66,7 @@ def static_torque(model, limb, q, activation):
     q = np.asarray(q, dtype=float)
     if q.shape != (chain.n_joints,):
         raise ValueError(f"q must have shape ({chain.n_joints},) for limb {limb.side!r}, got {q.shape}")
-    torque = chain.static_torques(q, model.planar.gravity)
+    torque = chain.static_torques(q, model.body.gravity)
     length_grad = [m.path(chain.frames_law()(*q.tolist())) for m in limb.muscles]
     for m, (length, grad) in zip(limb.muscles, length_grad):
         torque = torque - float(m.law.force(a[m.column], length, 0.0, y, m.offset)) * np.array(grad)
@@ -96,7 +96,7 @@ def equilibrium(model, activation, bracket):
             forces.append(lambda length, speed, m=m, held=held, u=values[m.column]:
                           m.law.force(u, length, speed, held, 0))
         try:
-            q = rest_posture(limb.limb, model.planar.gravity, forces)
+            q = rest_posture(limb.limb, model.body.gravity, forces)
         except ValueError:
             raise ValueError(f"activation: no equilibrium of limb {side} near its hanging posture") from None
         y[list(limb.kinematics[:n])] = q

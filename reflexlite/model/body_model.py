@@ -12,7 +12,8 @@ from dataclasses import asdict
 
 import numpy as np
 
-from ..bodies import PlanarBody, hip_body
+from ..bodies import make_body
+from ..bodies.hip import BodyParams
 from ..bodies.paths import angle_law, path_law
 from ..muscles import MUSCLE_MODELS, HillParams
 from ._readouts import channels, equilibrium, static_torque
@@ -52,9 +53,12 @@ class BodyModel:
 
     Parameters
     ----------
-    body : PlanarBody, optional
-        The limbs, their muscle paths and gravity (:data:`reflexlite.bodies.BODIES`);
-        default the thesis's hip, :func:`~reflexlite.bodies.hip_body`.
+    body : str, BodyParams or PlanarBody, optional
+        The limbs, their muscle paths and gravity: a name of
+        :data:`reflexlite.bodies.BODIES` (``"hip"``, ``"leg"``), the thesis's
+        hip with the mechanics of a :class:`~reflexlite.bodies.hip.BodyParams`,
+        or any :class:`~reflexlite.bodies.planar.PlanarBody`; default the
+        thesis's hip.
     muscle : HillParams, EccerobotParams or PhysiologicalParams, optional
         Model of the limbs' own muscles (a value of
         :data:`reflexlite.muscles.MUSCLE_MODELS`); defaults to ``HillParams()``.
@@ -64,14 +68,24 @@ class BodyModel:
     Attributes
     ----------
     body : PlanarBody
-        As given (:class:`HipModel`: its :class:`~reflexlite.body.BodyParams`).
-    planar : PlanarBody
         The body the model simulates.
+    body_params : BodyParams or None
+        The hip's parameters when ``body`` was given as a ``BodyParams``
+        (or by default), else None.
+    muscle, external : parameter records
+        As given (or the defaults).
     names : Channels
         The names of the model's muscles, motors and sensors and which muscle
-        stretches which (:meth:`PlanarBody.channels`).
+        stretches which (:meth:`PlanarBody.channels`;
+        :data:`~reflexlite.bodies.hip.HIP` for the hip).
     n_states : int
         Length of the state.
+
+    Raises
+    ------
+    ValueError
+        If ``body`` names no body or is neither a ``BodyParams`` nor a
+        ``PlanarBody``, or a muscle record is of the wrong kind.
 
     Notes
     -----
@@ -82,12 +96,8 @@ class BodyModel:
     """
 
     def __init__(self, body=None, muscle=None, external=None):
-        body = hip_body() if body is None else body
-        if not isinstance(body, PlanarBody):
-            raise ValueError(f"body must be a PlanarBody, got {type(body).__name__}")
-        self._build(body, body, muscle, external)
-
-    def _build(self, record, planar, muscle, external):
+        params = BodyParams() if body is None else body
+        planar = make_body(params)
         muscle = HillParams() if muscle is None else muscle
         external = HillParams() if external is None else external
         if not isinstance(muscle, tuple(MUSCLE_MODELS.values())):
@@ -96,8 +106,8 @@ class BodyModel:
         if not isinstance(external, HillParams):
             raise ValueError(f"external must be a HillParams, got {type(external).__name__}")
         set_ = object.__setattr__  # immutable: the muscles below are built from these
-        set_(self, "body", record)
-        set_(self, "planar", planar)
+        set_(self, "body", planar)
+        set_(self, "body_params", params if isinstance(params, BodyParams) else None)
         set_(self, "muscle", muscle)
         set_(self, "external", external)
         names = planar.channels()
@@ -116,8 +126,8 @@ class BodyModel:
             muscles, own, local = [], [], 2 * n
             for m in limb.all_names:
                 name = side + m
-                params = muscle if m in limb.muscle_names else external
-                law = params.bind(hanging[m])
+                record = muscle if m in limb.muscle_names else external
+                law = record.bind(hanging[m])
                 path = limb.path(m)
                 muscles.append(_Muscle(name, names.actuators.index(name), path_law(path, limb.chain),
                                        angle_law(path, limb.chain), law, offset, local))
@@ -140,7 +150,7 @@ class BodyModel:
 
     def __reduce__(self):
         # rebuilt from its parameters (the muscles hold closures, which do not pickle)
-        return (type(self), (self.body, self.muscle, self.external))
+        return (type(self), (self.body_params or self.body, self.muscle, self.external))
 
     # -- names --------------------------------------------------------------------------
 
@@ -151,7 +161,7 @@ class BodyModel:
 
     @property
     def limb_states(self):  # property: numpydoc ignore=RT01
-        """Per limb, in ``planar.sides`` order: the positions (int arrays) of its state in the body's."""
+        """Per limb, in ``body.sides`` order: the positions (int arrays) of its state in the body's."""
         return tuple(limb.state.copy() for limb in self._limbs)
 
     @property
@@ -166,20 +176,22 @@ class BodyModel:
         -------
         dict
             The muscle model's name, the leg- and external-muscle parameter
-            records, the body's name and ``planar.describe()``, with tuples
+            records, the body's name and ``body.describe()``, with tuples
             as lists (as a saved file reads back).
         """
         summary = {
             "muscle_model": self.muscle_name,
             "muscle": asdict(self.muscle),
             "external": asdict(self.external),
-            "body_name": self.planar.name,
-            "planar_body": self.planar.describe(),
+            "body_name": self.body.name,
+            "planar_body": self.body.describe(),
         }
+        if self.body_params is not None:  # the hip's own record, as its parameters were given
+            summary["body"] = asdict(self.body_params)
         return json.loads(json.dumps(summary))  # tuples become lists, as in a saved file
 
     def __repr__(self):
-        return (f"{type(self).__name__}(body={self.planar.name!r}, muscle={self.muscle_name!r}, "
+        return (f"{type(self).__name__}(body={self.body.name!r}, muscle={self.muscle_name!r}, "
                 f"n_states={self.n_states})")
 
     # -- dynamics -----------------------------------------------------------------------
@@ -235,7 +247,7 @@ class BodyModel:
             :func:`scipy.integrate.solve_ivp` and :func:`scipy.integrate.odeint`.
         """
         a = self._activations(activation)
-        g = self.planar.gravity
+        g = self.body.gravity
         steps = tuple(limb.limb.rhs_step(g, [m.law.kernel(a[m.column], m.offset) for m in limb.muscles],
                                          limb.kinematics) for limb in self._limbs)
         n = self.n_states
@@ -255,7 +267,7 @@ class BodyModel:
         Parameters
         ----------
         limb : int
-            Index of the limb, in ``planar.sides`` order.
+            Index of the limb, in ``body.sides`` order.
         activation : array_like, shape (len(names.actuators),)
             Activations of all muscles; the limb reads its own.
         reuse : bool
@@ -271,7 +283,7 @@ class BodyModel:
         a = self._activations(activation)
         lm = self._limbs[limb]
         kernels = [m.law.kernel(a[m.column], m.local) for m in lm.muscles]
-        return lm.limb.rhs(self.planar.gravity, kernels, lm.n_states, reuse=reuse)
+        return lm.limb.rhs(self.body.gravity, kernels, lm.n_states, reuse=reuse)
 
     def channels(self, states, activation):
         """Every output channel at the given states, for one set of activations.
@@ -316,7 +328,7 @@ class BodyModel:
         for limb in self._limbs:
             chain, n = limb.limb.chain, limb.limb.chain.n_joints
             q, w = y[list(limb.kinematics[:n])], y[list(limb.kinematics[n:])]
-            energy += chain.kinetic_energy(q, w) + chain.potential_energy(q, self.planar.gravity)
+            energy += chain.kinetic_energy(q, w) + chain.potential_energy(q, self.body.gravity)
             frames = chain.frames(q)
             for m in limb.muscles:
                 energy += m.law.elastic_energy(m.path(frames)[0])
@@ -328,7 +340,7 @@ class BodyModel:
         for limb in self._limbs:
             if limb.side == side:
                 return limb
-        raise ValueError(f"side must be one of {', '.join(self.planar.sides)}, got {side!r}")
+        raise ValueError(f"side must be one of {', '.join(self.body.sides)}, got {side!r}")
 
     def static_torque(self, side, q, activation):
         """Net joint torque (N m) on limb ``side`` held still at joint angles ``q``.

@@ -293,7 +293,7 @@ def actuator_kernel(params, free_length, activation, offset):
 class EccerobotMuscle:
     """An ECCEROBOT actuator bound to one path.
 
-    A muscle law of :class:`~reflexlite.model.HipModel` (see its module
+    A muscle law of :class:`~reflexlite.model.body_model.HipModel` (see its module
     docstring for the protocol). Its own state: spool angle ``phi`` (rad,
     positive winds the line in) and spool speed ``w`` (rad/s), stored at
     ``y[offset]`` and ``y[offset + 1]``.

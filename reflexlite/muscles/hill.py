@@ -261,7 +261,7 @@ def hill_force(activation, length, speed, rest_length, params):
 class HillMuscle:
     """A Hill muscle bound to one path: its parameters and passive rest length.
 
-    A muscle law of :class:`~reflexlite.model.HipModel` (see its module
+    A muscle law of :class:`~reflexlite.model.body_model.HipModel` (see its module
     docstring for the protocol): it has no state of its own.
 
     Parameters

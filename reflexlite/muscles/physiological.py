@@ -6,7 +6,7 @@ MuJoCo's ``muscle``), with first-order activation dynamics: the pure
 functions of :mod:`reflexlite.muscles.physiological_law` state the law
 (geometry, force, activation dynamics; re-exported here);
 :class:`PhysiologicalMuscle` binds it to one path of
-:class:`~reflexlite.model.HipModel` (``muscle="physiological"``), with the
+:class:`~reflexlite.model.body_model.HipModel` (``muscle="physiological"``), with the
 activation ``a`` a state of the ODE (``act_RQ``, ...).
 
 Command to excitation. The protocol's commands are in the thesis's
@@ -23,7 +23,7 @@ the shortening would be 3.2 cm; 0.1 gives 2.1 cm). The excitation saturates
 at a command of 13, above the reflex controller's limit of 10. A negative
 command (the reflex's inhibition) excites nothing: a muscle cannot push.
 
-Defaults scaled to the thesis's hip (:class:`reflexlite.body.LegParams`): a
+Defaults scaled to the thesis's hip (:class:`reflexlite.bodies.hip.LegParams`): a
 leg muscle's path is 35 cm with the leg hanging, split into a 10 cm tendon
 and a 25 cm fibre at its optimal length; a twitch moves it by 1 to 2 cm
 (normalised lengths 0.92 to 1.08, where ``f_L >= 0.98`` and the passive
@@ -234,7 +234,7 @@ def muscle_kernel(params, command, offset):
 class PhysiologicalMuscle:
     """A physiological muscle-tendon unit bound to one path.
 
-    A muscle law of :class:`~reflexlite.model.HipModel` (see its module
+    A muscle law of :class:`~reflexlite.model.body_model.HipModel` (see its module
     docstring for the protocol). Its own state: the activation ``a``, at
     ``y[offset]``; the motor command sets the excitation it follows.
 

@@ -6,13 +6,13 @@ writers and readers; the format is specified in :mod:`reflexlite.recording.files
 
 from __future__ import annotations
 
+from .._version import __version__
+
 #: Version of the formats this package writes, and the newest it reads.
 FORMAT_VERSION = 1
 
 
 def _producer():
-    from .. import __version__
-
     return f"reflexlite {__version__}"
 
 
@@ -23,7 +23,5 @@ def _file_info(rec):
 
 def _check_version(version, where):
     if version > FORMAT_VERSION:
-        from .. import __version__
-
         raise ValueError(f"{where} has format version {version}, newer than this reflexlite ({__version__}) "
                          f"reads (up to {FORMAT_VERSION}); upgrade reflexlite to read it")

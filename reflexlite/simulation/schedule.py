@@ -5,7 +5,7 @@ A :class:`Schedule` says which activation every muscle has on each interval
 break, so the right-hand side never sees a discontinuous input.
 
 Its columns are a body's actuators (``model.names.actuators``), by default
-the hip's (:data:`reflexlite.channels.HIP`): ``RQ, RB, LQ, LB`` are the leg
+the hip's (:data:`reflexlite.bodies.hip.HIP`): ``RQ, RB, LQ, LB`` are the leg
 muscles (Quadriceps and Biceps femoris of the right and left leg); ``RE1,
 RE2, LE1, LE2`` are the external muscles Ext1 (in front, pulls the thigh
 forward, stretches the Biceps) and Ext2 (behind, pulls it back, stretches
@@ -20,17 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as check
-from ..channels import HIP
-
-#: The four leg muscles, in the thesis's motor order (``HIP.leg``).
-LEG_ACTUATORS = HIP.leg
-#: The four external muscles (``HIP.external``).
-EXTERNAL_ACTUATORS = HIP.external
-#: All eight muscles, in the column order of :attr:`Schedule.levels` (``HIP.actuators``).
-ACTUATORS = HIP.actuators
+from ..bodies.hip import HIP
 
 
-def _actuator_index(name, actuators=ACTUATORS):
+def _actuator_index(name, actuators):
     try:
         return actuators.index(name)
     except ValueError:
@@ -62,7 +55,7 @@ class Schedule:  # dataclass fields: numpydoc ignore=PR02
         ``actuators``.
     actuators : sequence of str
         The muscles, in column order: a body's ``names.actuators``; default
-        the hip's, :data:`ACTUATORS`.
+        the hip's, :data:`~reflexlite.bodies.hip.HIP`'s.
 
     See Also
     --------
@@ -71,7 +64,7 @@ class Schedule:  # dataclass fields: numpydoc ignore=PR02
 
     breaks: np.ndarray
     levels: np.ndarray
-    actuators: tuple = ACTUATORS
+    actuators: tuple = HIP.actuators
 
     def __post_init__(self):
         actuators = _actuator_names(self.actuators)
@@ -100,7 +93,7 @@ class Schedule:  # dataclass fields: numpydoc ignore=PR02
         object.__setattr__(self, "actuators", actuators)
 
     @classmethod
-    def from_segments(cls, segments, actuators=ACTUATORS):
+    def from_segments(cls, segments, actuators=HIP.actuators):
         """Build a schedule from consecutive ``(duration, {muscle: level})`` pairs.
 
         Muscles not named in a segment are relaxed (activation 0); the
@@ -112,7 +105,7 @@ class Schedule:  # dataclass fields: numpydoc ignore=PR02
             Consecutive intervals: a duration in s (positive) and the levels
             of the muscles active during it.
         actuators : sequence of str
-            The muscles, in column order; default the hip's, :data:`ACTUATORS`.
+            The muscles, in column order; default the hip's, :data:`~reflexlite.bodies.hip.HIP`'s.
 
         Returns
         -------
@@ -152,7 +145,7 @@ class Schedule:  # dataclass fields: numpydoc ignore=PR02
         return cls(np.concatenate([[0.0], np.cumsum(durations)]), levels, actuators)
 
     @classmethod
-    def constant(cls, duration, levels=None, actuators=ACTUATORS):
+    def constant(cls, duration, levels=None, actuators=HIP.actuators):
         """One interval of ``duration`` seconds with fixed ``{muscle: level}``.
 
         Parameters
@@ -163,7 +156,7 @@ class Schedule:  # dataclass fields: numpydoc ignore=PR02
             Activations of the muscles active throughout; default none (all
             relaxed).
         actuators : sequence of str
-            The muscles, in column order; default the hip's, :data:`ACTUATORS`.
+            The muscles, in column order; default the hip's, :data:`~reflexlite.bodies.hip.HIP`'s.
 
         Returns
         -------

@@ -64,7 +64,7 @@ from ..model import BodyModel
 from ..recording.record import Recording
 from ._driver import _EPS, Driver
 from .integrators import METHODS
-from .schedule import EXTERNAL_ACTUATORS, Schedule
+from .schedule import Schedule
 
 #: Ways to integrate a body's limbs (the module docstring).
 LIMBS = ("joint", "separate")
@@ -109,13 +109,10 @@ UNKNOWN_MUSCLE = {**DEFAULTS["eccerobot"], "atol": 1e-9}
 #: Such a method also integrates the limbs jointly by default, as before issue 13.
 OTHER_TOLERANCES = {"rtol": 1e-6, "atol": 1e-9, "limbs": "joint"}
 
-#: Groups of extra channels :func:`simulate` can record besides a body's sensors, as named for the hip
-#: (``"kinematics"``: the model's ``kinematic_names``; ``"external"``: its external muscles' forces and
-#: lengths; ``"actuator"``: the muscles' own states).
-EXTRA_CHANNELS = {
-    "kinematics": ("q_R", "dq_R", "q_L", "dq_L"),
-    "external": tuple(f"{k}_{m}" for m in EXTERNAL_ACTUATORS for k in ("F", "L")),
-}
+#: Groups of extra channels :func:`simulate` can record besides a body's sensors: ``"kinematics"``
+#: (the model's ``kinematic_names``: ``q_R, dq_R, ...`` on the hip), ``"external"`` (the external
+#: muscles' forces and lengths) and ``"actuator"`` (the muscles' own states, ``phi_RQ, w_RQ, ...``).
+EXTRA_GROUPS = ("kinematics", "external", "actuator")
 
 #: Most samples one :func:`simulate` call produces (checked before any allocation): 10 million
 #: samples are 5.8 days at 20 Hz and take a few GiB of state and sensor arrays.
@@ -185,7 +182,7 @@ def _extra_names(model, extra):
         else:
             raise ValueError(
                 f"extra: unknown channel group {group!r}; known groups: "
-                f"{', '.join(sorted([*EXTRA_CHANNELS, 'actuator']))}"
+                f"{', '.join(EXTRA_GROUPS)}"
             )
     return names
 
@@ -209,7 +206,7 @@ def simulate(
     Parameters
     ----------
     model : BodyModel
-        Body and muscles (:class:`~reflexlite.model.HipModel` for the thesis's hip).
+        Body and muscles (:class:`~reflexlite.model.body_model.HipModel` for the thesis's hip).
     schedule : Schedule
         Activations of all the model's muscles over time (its columns are
         ``model.names.actuators``).
@@ -262,7 +259,7 @@ def simulate(
         right-hand-side evaluations.
     """
     if not isinstance(model, BodyModel):
-        raise ValueError(f"model must be a BodyModel (or HipModel), got {type(model).__name__}")
+        raise ValueError(f"model must be a BodyModel (or BodyModel), got {type(model).__name__}")
     if not isinstance(schedule, Schedule):
         raise ValueError(f"schedule must be a Schedule, got {type(schedule).__name__}")
     names = model.names

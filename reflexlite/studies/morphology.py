@@ -275,7 +275,7 @@ def morphology_change(before, after, *, cycles_before=2, cycles_after=4, window=
     ends = starts + p.slot_duration - 1.0 / rec.sample_rate  # the slot's last sample
 
     kw = {"muscle": after.muscle, "external": after.external, "duration": p.smt_duration}
-    new, old = predict(after.planar, **kw), predict(before.planar, **kw)
+    new, old = predict(after.body, **kw), predict(before.body, **kw)
     firm = ~(new.either | old.either)
     firm[:, [j for j in range(firm.shape[1]) if j not in new.length_columns()]] = False
     changed = int(np.sum(firm & (new.signs != old.signs)))

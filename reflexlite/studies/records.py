@@ -16,7 +16,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..channels import HIP
+from ..bodies.hip import HIP
 from ..expected.thesis import check_connectivity
 from ..experiments.reflex_test import reflex_test
 from ..experiments.run import learning_stage, run_experiment

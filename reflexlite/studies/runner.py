@@ -14,8 +14,8 @@ import hashlib
 import json
 import warnings
 
-from .. import __version__
 from .. import _validate as check
+from .._version import __version__
 from ..experiments.config import ExperimentConfig
 from ..sweep.engines import available_cores, run_all
 from ..sweep.grid import code_fingerprint

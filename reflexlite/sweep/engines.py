@@ -20,7 +20,7 @@ import time
 import warnings
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
-from .. import __version__
+from .._version import __version__
 from ..experiments.run import run_experiment
 from .grid import EXPERIMENT, SCHEMA, code_fingerprint, run_key
 from .parameters import experiment_config

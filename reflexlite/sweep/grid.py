@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 import scipy
 
-from .. import __version__
 from .. import _validate as check
+from .._version import __version__
 from .parameters import ALIASES, DEFAULT_AXES, axes, experiment_config, run_params
 
 #: Version of the run-record layout and key; bump to invalidate old run files.

@@ -17,8 +17,8 @@ import numbers
 import os
 from pathlib import Path
 
-from .. import __version__
 from .._atomic import write_text_atomic
+from .._version import __version__
 from .grid import EXPERIMENT, SCHEMA, code_fingerprint, run_key
 from .parameters import experiment_config, run_params
 from .results import (
