@@ -32,6 +32,7 @@ from scipy.integrate import odeint
 from reflexlite.bodies import leg_body
 from reflexlite.expected import bound_laws, linearize, predict, relaxed_forces
 from reflexlite.learning.learner import ConnectivityLearner
+from reflexlite.model.ode import limb_rhs
 from reflexlite.muscles import HillParams
 from reflexlite.recording.record import Recording
 
@@ -55,7 +56,7 @@ class _Limb:
 
     def rhs(self, activation):
         kernels = [law.kernel(a, off) for law, a, off in zip(self.laws, activation, self.offsets)]
-        return self.limb.rhs(self.gravity, kernels, len(self.y0))
+        return limb_rhs(self.limb, self.gravity, kernels, len(self.y0))
 
 
 def _integrate(f, y, a, b, t_samples):

@@ -15,7 +15,7 @@ import pytest
 
 from reflexlite.bodies import hip_body, leg_body
 from reflexlite.expected import bind_laws, linearize
-from reflexlite.model import BodyModel
+from reflexlite.model import BodyModel, ode
 from reflexlite.muscles import HillParams
 
 
@@ -25,7 +25,7 @@ def limb_rhs(body, active):
     kernels = [HillParams().bind(hanging[m]).kernel(2.0 if m == active else 0.0, 0) for m in limb.all_names]
     q = linearize(limb, body.gravity, bind_laws(limb, body.gravity)).q
     y = np.concatenate([q + 0.01, np.full(len(q), 0.05)])
-    return limb.rhs(body.gravity, kernels), y
+    return ode.limb_rhs(limb, body.gravity, kernels), y
 
 
 @pytest.mark.benchmark(group="right-hand side (bodies)")

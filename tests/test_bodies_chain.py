@@ -14,6 +14,7 @@ from scipy.optimize import brentq, root
 from reflexlite.bodies import Chain, Joint, Segment, frames, leg_limb
 from reflexlite.bodies.leg import HIP, KNEE
 from reflexlite.expected import bind_laws, linearize
+from reflexlite.model.ode import limb_rhs
 from reflexlite.muscles import HillParams
 
 G = 9.81
@@ -33,7 +34,7 @@ def hill_limb_rhs(limb, activation=None, gravity=G):
     hanging = limb.hanging_lengths(gravity)
     laws = [HillParams().bind(hanging[n]) for n in limb.all_names]
     kernels = [law.kernel(activation.get(n, 0.0), 0) for n, law in zip(limb.all_names, laws)]
-    return limb.rhs(gravity, kernels), laws
+    return limb_rhs(limb, gravity, kernels), laws
 
 
 def total_energy(limb, laws, y, gravity=G):

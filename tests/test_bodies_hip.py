@@ -9,10 +9,11 @@ from hip_oracle import path_length
 from reflexlite.bodies import hip_body
 from reflexlite.bodies.hip import HIP, BodyParams, LegParams
 from reflexlite.model import BodyModel
+from reflexlite.model.ode import limb_rhs
 from reflexlite.muscles import EccerobotParams, HillParams
 
 
-def limb_rhs(body, model, side, activation):
+def side_rhs(body, model, side, activation):
     """The limb's right-hand side with the model's laws, and where its state sits in the model's."""
     limb = body.limb(side)
     hanging = limb.hanging_lengths(body.gravity)
@@ -25,7 +26,7 @@ def limb_rhs(body, model, side, activation):
         index += [f"{s}_{side}{m}" for s in law.state_names]
         offset += law.n_states
     positions = [model.state_names.index(name) for name in index]
-    return limb.rhs(body.gravity, kernels, offset), positions
+    return limb_rhs(limb, body.gravity, kernels, offset), positions
 
 
 BODIES = {
@@ -53,7 +54,7 @@ def test_limb_right_hand_sides_are_the_hip_models_bit_for_bit(body_name, muscle_
         if trial == 0:
             activation[:] = 0.0
         f = model.rhs(activation)
-        limbs = [limb_rhs(body, model, side, activation) for side in ("R", "L")]
+        limbs = [side_rhs(body, model, side, activation) for side in ("R", "L")]
         for _ in range(10):
             y = model.rest_state() + rng.normal(0, 1, model.n_states) * np.where(
                 np.arange(model.n_states) < 4, 0.8, 1e-3)

@@ -12,17 +12,13 @@ from reflexlite.simulation.simulate import simulate
 TAU = 0.05  # s
 
 
-class FirstOrderMuscle:
+class FirstOrderMuscle(muscles.MuscleLaw):
     """A toy law: activation ``act`` follows the command with time constant TAU; F = g act + k (l - l0)."""
 
     state_names = ("act",)
-    n_states = 1
 
     def __init__(self, params, rest_length):
         self.params, self.rest_length = params, rest_length
-
-    def initial_state(self):
-        return (0.0,)
 
     def kernel(self, activation, offset):
         g, k, l0 = self.params.gain, self.params.k, self.rest_length

@@ -3,8 +3,8 @@
 A :class:`Limb` is a mechanically independent subsystem: the pelvis is
 fixed, so nothing couples one limb's state to another's. Its ODE state is its
 own, ``[q_1..q_n, dq_1..dq_n]`` followed by the internal states of its
-muscles' laws, and :meth:`Limb.rhs` builds its right-hand side from that
-state alone. A simulator may therefore integrate each limb on its own (a
+muscles' laws, and its right-hand side (:func:`reflexlite.model.ode.limb_rhs`)
+reads that state alone. A simulator may therefore integrate each limb on its own (a
 quiet leg takes long steps and is not restarted when the other leg's
 muscles switch), or concatenate the limbs' states and call every limb's
 right-hand side on its slice.
@@ -24,7 +24,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .assembly import assemble
 from .chain import Chain
 from .paths import _MIN_PIECE, MusclePath, lengthening_speed, moment_arms, path_law, path_length
 
@@ -290,97 +289,6 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
             Muscle or external code -> lengthening speed in m/s.
         """
         return {n: lengthening_speed(p, self.chain, q, dq) for n, p in self.muscles + self.externals}
-
-    # -- the right-hand side ------------------------------------------------------------
-
-    def rhs(self, gravity, kernels, n_states=None, *, reuse=False):
-        """Right-hand side ``f(t, y)`` of this limb alone, for fixed muscle laws.
-
-        Parameters
-        ----------
-        gravity : float
-            m/s^2.
-        kernels : sequence of callable
-            One per muscle in :attr:`all_names` order: ``k(length, speed, y,
-            dy) -> force`` (N), the muscle-law kernel of
-            :mod:`reflexlite.model` bound to this limb's state (its internal
-            states at offsets ``>= 2 n``).
-        n_states : int, optional
-            Length of the limb's state; default ``2 n`` (no muscle states).
-        reuse : bool
-            Allow ``f`` to return one ndarray that it overwrites at every
-            call, for a caller that copies the result before calling again
-            (:func:`scipy.integrate.odeint` does). It does so where the limb
-            has no muscle states: two stores into an array cost less than
-            turning a new list into one (Experiment 1's learning stage: 10 %
-            less time, the same bits); with muscle states, a list is cheaper.
-
-        Returns
-        -------
-        callable
-            ``f(t, y) -> list`` (or the reused ndarray): ``y`` is ``[q, dq,
-            muscle states]`` (an ndarray or a list).
-        """
-        n = self.chain.n_joints
-        n_states = 2 * n if n_states is None else int(n_states)
-        if n_states < 2 * n:
-            raise ValueError(f"n_states must be at least 2 n = {2 * n}, got {n_states}")
-        step = self.rhs_step(gravity, kernels)
-        if reuse and n_states == 2 * n:
-            out = np.zeros(n_states)
-
-            def f(t, y):
-                try:
-                    y = y.tolist()
-                except AttributeError:  # a list or a tuple (a try costs nothing when it passes)
-                    y = list(y)
-                step(y, out)
-                return out
-
-            return f
-
-        def f(t, y):
-            try:
-                y = y.tolist()
-            except AttributeError:  # a list or a tuple
-                y = list(y)
-            dy = [0.0] * n_states
-            step(y, dy)
-            return dy
-
-        return f
-
-    def rhs_step(self, gravity, kernels, index=None):
-        """The right-hand side as an in-place step ``step(y, dy)`` on Python lists.
-
-        ``step`` reads the joint angles and speeds at ``index`` of ``y``
-        (and the muscles' own states where the kernels were bound), writes
-        their derivatives at the same places of ``dy`` and returns nothing:
-        several limbs' steps then fill one state vector of a whole body
-        without copying (:class:`reflexlite.model.BodyModel`).
-
-        Parameters
-        ----------
-        gravity : float
-        kernels : sequence of callable
-            As for :meth:`rhs`, bound at the offsets of the muscles' states in ``y``.
-        index : sequence of int, optional
-            Positions of ``q_1..q_n, dq_1..dq_n`` in ``y``; default ``0..2n-1``.
-
-        Returns
-        -------
-        callable
-        """
-        chain = self.chain
-        n = chain.n_joints
-        index = tuple(range(2 * n)) if index is None else tuple(int(i) for i in index)
-        if len(index) != 2 * n:
-            raise ValueError(f"index must hold 2 n = {2 * n} positions, got {len(index)}")
-        kernels = tuple(kernels)
-        if len(kernels) != len(self.all_names):
-            raise ValueError(f"kernels must hold one law per muscle ({len(self.all_names)}), "
-                             f"got {len(kernels)}")
-        return assemble(chain, [p for _, p in self.muscles + self.externals], kernels, gravity, index)
 
 
 def _piece_lengths(path, chain):

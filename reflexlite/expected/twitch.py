@@ -21,6 +21,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..bodies.paths import path_law
+from ..model.ode import limb_rhs
 
 _RTOL, _ATOL = 1e-9, 1e-12
 
@@ -82,7 +83,7 @@ def twitch_states(limb, gravity, laws, q_rest, muscle, amplitude, duration, time
     def rhs(activation):
         kernels = [law.kernel(activation if j == k else 0.0, off)
                    for j, (law, off) in enumerate(zip(laws, offsets))]
-        return limb.rhs(gravity, kernels, len(y0))
+        return limb_rhs(limb, gravity, kernels, len(y0))
 
     times = np.asarray(times, dtype=float)
     out = np.empty((len(times), len(y0)))

@@ -16,6 +16,7 @@ from ..bodies import make_body
 from ..bodies.hip import BodyParams
 from ..bodies.paths import angle_law, path_law
 from ..muscles import MUSCLE_MODELS, HillParams
+from . import ode
 from ._readouts import channels, equilibrium, static_torque
 
 
@@ -248,8 +249,8 @@ class BodyModel:
         """
         a = self._activations(activation)
         g = self.body.gravity
-        steps = tuple(limb.limb.rhs_step(g, [m.law.kernel(a[m.column], m.offset) for m in limb.muscles],
-                                         limb.kinematics) for limb in self._limbs)
+        steps = tuple(ode.limb_step(limb.limb, g, [m.law.kernel(a[m.column], m.offset) for m in limb.muscles],
+                                   limb.kinematics) for limb in self._limbs)
         n = self.n_states
 
         def f(t, y):
@@ -273,7 +274,7 @@ class BodyModel:
         reuse : bool
             Allow ``f`` to return one buffer it overwrites at every call, for
             an integrator that copies the result at once
-            (:meth:`reflexlite.bodies.limb.Limb.rhs`).
+            (:func:`reflexlite.model.ode.limb_rhs`).
 
         Returns
         -------
@@ -283,7 +284,7 @@ class BodyModel:
         a = self._activations(activation)
         lm = self._limbs[limb]
         kernels = [m.law.kernel(a[m.column], m.local) for m in lm.muscles]
-        return lm.limb.rhs(self.body.gravity, kernels, lm.n_states, reuse=reuse)
+        return ode.limb_rhs(lm.limb, self.body.gravity, kernels, lm.n_states, reuse=reuse)
 
     def channels(self, states, activation):
         """Every output channel at the given states, for one set of activations.

@@ -1,7 +1,17 @@
-"""Muscle models: the two-element Hill muscle, the ECCEROBOT actuator and a physiological muscle."""
+"""Muscle models: the two-element Hill muscle, the ECCEROBOT actuator and a physiological muscle.
+
+- :mod:`~reflexlite.muscles.hill` -- the thesis's Hill muscle (eq. 1);
+- :mod:`~reflexlite.muscles.eccerobot` -- the ECCEROBOT actuator: motor, gearbox, kiteline and
+  shock cord (eqs. 2-5, Table 4.1);
+- :mod:`~reflexlite.muscles.physiological` -- a Hill-type muscle-tendon unit with activation
+  dynamics (not in the thesis), its curves in :mod:`~reflexlite.muscles.physiological_law`;
+- :mod:`~reflexlite.muscles.law` -- :class:`MuscleLaw`, what every model binds to a path (the
+  extension point for a new muscle model).
+"""
 
 from .eccerobot import EccerobotMuscle, EccerobotParams
 from .hill import HillMuscle, HillParams
+from .law import MuscleLaw
 from .physiological import PhysiologicalMuscle, PhysiologicalParams
 
 #: Muscle-model names accepted by :func:`muscle_params`.
@@ -46,6 +56,7 @@ __all__ = [
     "EccerobotParams",
     "HillMuscle",
     "HillParams",
+    "MuscleLaw",
     "PhysiologicalMuscle",
     "PhysiologicalParams",
     "muscle_params",

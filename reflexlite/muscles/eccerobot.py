@@ -47,6 +47,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import _validate as check
+from .law import MuscleLaw
 
 
 @dataclass(frozen=True)
@@ -290,13 +291,13 @@ def actuator_kernel(params, free_length, activation, offset):
     return kernel
 
 
-class EccerobotMuscle:
+class EccerobotMuscle(MuscleLaw):
     """An ECCEROBOT actuator bound to one path.
 
-    A muscle law of :class:`~reflexlite.model.body_model.HipModel` (see its module
-    docstring for the protocol). Its own state: spool angle ``phi`` (rad,
-    positive winds the line in) and spool speed ``w`` (rad/s), stored at
-    ``y[offset]`` and ``y[offset + 1]``.
+    A :class:`~reflexlite.muscles.law.MuscleLaw`. Its own state: spool angle
+    ``phi`` (rad, positive winds the line in) and spool speed ``w`` (rad/s),
+    stored at ``y[offset]`` and ``y[offset + 1]``, both 0 at rest. Its
+    elastic energy is not tracked (the drive train is lossy by design).
 
     Parameters
     ----------
@@ -311,21 +312,6 @@ class EccerobotMuscle:
     def __init__(self, params, free_length):
         self.params = params
         self.free_length = float(free_length)
-
-    @property
-    def n_states(self):  # property: numpydoc ignore=RT01
-        """Number of the muscle's own ODE states (2)."""
-        return len(self.state_names)
-
-    def initial_state(self):
-        """Spool at ``phi = 0``, at rest.
-
-        Returns
-        -------
-        tuple of float
-            ``(phi, w) = (0, 0)``.
-        """
-        return (0.0, 0.0)
 
     def kernel(self, activation, offset):
         """Cord tension and spool derivatives at a fixed activation, for the right-hand side.
@@ -370,17 +356,3 @@ class EccerobotMuscle:
         stretch = length - self.free_length + p.r * y[offset]
         return cord_force(stretch, speed + p.r * y[offset + 1], p)
 
-    def elastic_energy(self, length):
-        """Not tracked for the actuator (its drive train is lossy): 0.
-
-        Parameters
-        ----------
-        length : float or ndarray
-            Path length in m.
-
-        Returns
-        -------
-        float or ndarray
-            Zeros shaped like ``length``.
-        """
-        return 0.0 * length

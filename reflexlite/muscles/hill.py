@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as check
+from .law import MuscleLaw
 
 #: Table 4.1's C with v as the length change per 20 Hz sample, in s^2/m^2.
 THESIS_DAMPING_SI = 1e6 * 0.05**2
@@ -258,11 +259,10 @@ def hill_force(activation, length, speed, rest_length, params):
     return force if np.shape(force) == shape else np.broadcast_to(force, shape).copy()
 
 
-class HillMuscle:
+class HillMuscle(MuscleLaw):
     """A Hill muscle bound to one path: its parameters and passive rest length.
 
-    A muscle law of :class:`~reflexlite.model.body_model.HipModel` (see its module
-    docstring for the protocol): it has no state of its own.
+    A :class:`~reflexlite.muscles.law.MuscleLaw`: it has no state of its own.
 
     Parameters
     ----------
@@ -277,21 +277,6 @@ class HillMuscle:
     def __init__(self, params, rest_length):
         self.params = params
         self.rest_length = float(rest_length)
-
-    @property
-    def n_states(self):  # property: numpydoc ignore=RT01
-        """Number of the muscle's own ODE states (0)."""
-        return len(self.state_names)
-
-    def initial_state(self):
-        """The muscle's own state at rest (none).
-
-        Returns
-        -------
-        tuple
-            Empty: the Hill muscle has no state of its own.
-        """
-        return ()
 
     def kernel(self, activation, offset):
         """The force law at a fixed activation, for the right-hand side.

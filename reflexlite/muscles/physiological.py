@@ -39,6 +39,7 @@ import math
 from dataclasses import dataclass, replace
 
 from .. import _validate as check
+from .law import MuscleLaw
 from .physiological_law import (
     activation_rate,
     active_force_length,
@@ -231,12 +232,12 @@ def muscle_kernel(params, command, offset):
     return kernel
 
 
-class PhysiologicalMuscle:
+class PhysiologicalMuscle(MuscleLaw):
     """A physiological muscle-tendon unit bound to one path.
 
-    A muscle law of :class:`~reflexlite.model.body_model.HipModel` (see its module
-    docstring for the protocol). Its own state: the activation ``a``, at
-    ``y[offset]``; the motor command sets the excitation it follows.
+    A :class:`~reflexlite.muscles.law.MuscleLaw`. Its own state: the
+    activation ``a``, at ``y[offset]``, 0 at rest; the motor command sets the
+    excitation it follows.
 
     Parameters
     ----------
@@ -248,21 +249,6 @@ class PhysiologicalMuscle:
 
     def __init__(self, params):
         self.params = params
-
-    @property
-    def n_states(self):  # property: numpydoc ignore=RT01
-        """Number of the muscle's own ODE states (1: the activation)."""
-        return len(self.state_names)
-
-    def initial_state(self):
-        """Relaxed: ``a = 0``.
-
-        Returns
-        -------
-        tuple of float
-            ``(0.0,)``.
-        """
-        return (0.0,)
 
     def held_state(self, command):
         """The activation held under a constant ``command``: its excitation.

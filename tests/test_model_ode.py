@@ -1,11 +1,11 @@
-"""The right-hand-side assembly (reflexlite.bodies.assembly): its specialised forms agree bit for bit."""
+"""The body's ODE (reflexlite.model.ode): its specialised right-hand-side forms agree bit for bit."""
 
 import numpy as np
 import pytest
 
-from reflexlite.bodies import assembly
 from reflexlite.bodies.paths import angle_law
 from reflexlite.model import BodyModel
+from reflexlite.model import ode as assembly
 from reflexlite.muscles import EccerobotParams, HillParams
 
 
