@@ -31,7 +31,7 @@ from scipy.integrate import odeint
 
 from reflexlite.bodies import leg_body
 from reflexlite.expected import bound_laws, linearize, predict, relaxed_forces
-from reflexlite.learning.learner import ConnectivityLearner
+from reflexlite.learning import ConnectivityLearner
 from reflexlite.model.ode import limb_rhs
 from reflexlite.muscles import HillParams
 from reflexlite.recording.record import Recording

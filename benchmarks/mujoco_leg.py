@@ -140,7 +140,7 @@ def main(argv=None):
     from leg_protocol import learning_plan
 
     from reflexlite.expected import predict
-    from reflexlite.learning.learner import ConnectivityLearner
+    from reflexlite.learning import ConnectivityLearner
     from reflexlite.protocol import learning_schedule
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

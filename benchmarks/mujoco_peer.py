@@ -126,7 +126,7 @@ def run(schedule, body=None, hill=None):
 
 if __name__ == "__main__":
     from reflexlite.expected.thesis import check_connectivity
-    from reflexlite.learning.learner import ConnectivityLearner
+    from reflexlite.learning import ConnectivityLearner
     from reflexlite.protocol import learning_schedule
 
     plan = learning_schedule(seed=0)

@@ -7,7 +7,7 @@ pytest.importorskip("mujoco")
 import mujoco_peer
 
 from reflexlite.expected.thesis import check_connectivity
-from reflexlite.learning.learner import ConnectivityLearner
+from reflexlite.learning import ConnectivityLearner
 
 
 @pytest.mark.benchmark(group="learning stage")

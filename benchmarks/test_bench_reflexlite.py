@@ -13,7 +13,7 @@ from conftest import run
 
 from reflexlite import HIP, Recording, load_recording
 from reflexlite.experiments import ExperimentConfig, experiment_2, reflex_test
-from reflexlite.learning.learner import ConnectivityLearner
+from reflexlite.learning import ConnectivityLearner
 from reflexlite.model import BodyModel
 from reflexlite.muscles import EccerobotParams
 from reflexlite.protocol import ProtocolParams, learning_schedule

@@ -19,7 +19,7 @@ from leg_protocol import learning_plan
 
 from reflexlite.bodies import Chain, hip_body, leg_body
 from reflexlite.expected import predict
-from reflexlite.learning.learner import ConnectivityLearner
+from reflexlite.learning import ConnectivityLearner
 
 BODIES = {"leg": leg_body(), "hip": hip_body()}
 

@@ -15,7 +15,7 @@ pytest.importorskip("mujoco")
 import mujoco_muscle_hip as hip
 
 from reflexlite.expected.thesis import expected_signs
-from reflexlite.learning.learner import ConnectivityLearner
+from reflexlite.learning import ConnectivityLearner
 from reflexlite.recording.files import load_recording
 
 DATA = Path(__file__).parent.parent / "tests" / "data"

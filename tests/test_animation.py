@@ -16,7 +16,7 @@ from reflexlite.bodies.hip import HIP
 from reflexlite.figures import player
 from reflexlite.figures.animation import animate
 from reflexlite.figures.pose import BodyLayout, LimbPose
-from reflexlite.learning.learner import ConnectivityLearner
+from reflexlite.learning import ConnectivityLearner
 from reflexlite.protocol import ProtocolParams, learning_schedule
 
 

@@ -22,7 +22,7 @@ import pytest
 
 from reflexlite import BodyModel, Recording, Schedule, load_recording, simulate
 from reflexlite.cli import main
-from reflexlite.learning.learner import ConnectivityLearner
+from reflexlite.learning import ConnectivityLearner
 from reflexlite.protocol import ProtocolParams, learning_schedule
 
 pd = pytest.importorskip("pandas")

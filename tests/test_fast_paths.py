@@ -7,7 +7,7 @@ import pytest
 from hip_oracle import moment_arm, path_length
 
 from reflexlite.bodies.hip import HIP, SIDES
-from reflexlite.learning.learner import ConnectivityLearner
+from reflexlite.learning import ConnectivityLearner
 from reflexlite.model import BodyModel
 from reflexlite.muscles import EccerobotParams, HillParams
 from reflexlite.muscles.eccerobot import cord_force, spool_acceleration

@@ -47,7 +47,7 @@ from hypothesis import strategies as st
 
 from reflexlite import BodyModel, simulate
 from reflexlite.expected.thesis import expected_signs
-from reflexlite.learning.learner import RULES, ConnectivityLearner
+from reflexlite.learning import RULES, ConnectivityLearner
 from reflexlite.muscles import EccerobotParams, HillParams, PhysiologicalParams
 from reflexlite.protocol import ProtocolParams, learning_schedule
 from reflexlite.recording.files import load_recording

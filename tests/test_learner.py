@@ -19,7 +19,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from reflexlite.learning.learner import (
+from reflexlite.learning import (
     ConnectivityLearner,
     NotFittedError,
     adjacency,
@@ -63,7 +63,7 @@ def synth(
         ``{(motor, sensor): (sign, delay)}``: sensor rises (sign +1) or falls
         (-1) while motor is active, ``delay`` samples later.
     silent : sequence of int
-        Motors never twitched (all-zero command in the learning phase).
+        Motors never twitched (all-zero command in the twitch phase).
     rest_activity : bool
         Tiny random motor commands in the rest phase (the thesis's noise
         contractions); the sensors do not respond to them.
@@ -495,16 +495,16 @@ def test_too_few_rest_samples():
 
 def test_no_learning_samples():
     rec = small()
-    with pytest.raises(ValueError, match=r"no learning-phase samples.*ends at 2\.05"):
+    with pytest.raises(ValueError, match=r"no twitch-phase samples.*ends at 2\.05"):
         ConnectivityLearner(threshold=0.5).fit(rec, rest_until=100.0)
 
 
-def test_no_motor_active_in_learning_phase():
+def test_no_motor_active_intwitch_phase():
     with pytest.raises(ValueError, match=r"no motor is active.*rest_until = 0\.6"):
         ConnectivityLearner(threshold=0.5).fit(small(motor_on=False), rest_until=0.6)
 
 
-def test_max_lag_not_smaller_than_learning_phase():
+def test_max_lag_not_smaller_thantwitch_phase():
     rec = small(n_learn=4)
     with pytest.raises(ValueError, match=r"max_lag \(5\) must be smaller .* \(4, time >= rest_until"):
         ConnectivityLearner(max_lag=5).fit(rec, rest_until=0.6)
@@ -575,7 +575,7 @@ def test_inactive_motor_warns_and_gets_zero_row():
     check_recovered(learner, design, 3, 3)
 
 
-def test_flat_sensor_in_learning_phase():
+def test_flat_sensor_intwitch_phase():
     # A sensor that never changes: no division by zero, zero Q column, and a warning that says so.
     rec = small()
     sensor = np.column_stack([rec.sensor[:, 0], np.full(rec.n_samples, 3.0)])

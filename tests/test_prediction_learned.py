@@ -33,7 +33,7 @@ from test_prediction import random_leg as prediction_random_leg
 
 from reflexlite.bodies import Chain, PlanarBody, leg_limb
 from reflexlite.expected import predict
-from reflexlite.learning.learner import ConnectivityLearner
+from reflexlite.learning import ConnectivityLearner
 from reflexlite.model import BodyModel
 from reflexlite.muscles import HillParams
 from reflexlite.simulation.simulate import simulate

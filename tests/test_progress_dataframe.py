@@ -14,7 +14,7 @@ import pytest
 
 from reflexlite import BodyModel, Recording, Schedule, load_recording, simulate
 from reflexlite.cli._progress import SimulationProgress
-from reflexlite.learning.learner import ConnectivityLearner
+from reflexlite.learning import ConnectivityLearner
 from reflexlite.protocol import ProtocolParams, learning_schedule
 from reflexlite.simulation.simulate import reporting_progress
 

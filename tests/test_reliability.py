@@ -17,7 +17,7 @@ from reflexlite import Recording, load_recording
 from reflexlite._atomic import OutputError, write_text_atomic
 from reflexlite.cli import EXIT_CODES, build_parser, main
 from reflexlite.experiments.outputs import verify_output
-from reflexlite.learning.learner import ConnectivityLearner
+from reflexlite.learning import ConnectivityLearner
 
 
 @pytest.fixture

@@ -20,8 +20,15 @@ import pytest
 from reflexlite import BodyModel, simulate
 from reflexlite.expected.scores import learning_curve, selectivity
 from reflexlite.expected.thesis import expected_signs
-from reflexlite.learning import DifferentialRule, HebbianRule, differential_hebbian, hebbian_weights
-from reflexlite.learning.learner import RULES, ConnectivityLearner, ThesisRule
+from reflexlite.learning import (
+    RULES,
+    ConnectivityLearner,
+    DifferentialRule,
+    HebbianRule,
+    ThesisRule,
+    differential_hebbian,
+    hebbian_weights,
+)
 from reflexlite.muscles import EccerobotParams
 from reflexlite.protocol import learning_schedule
 from reflexlite.recording.files import load_recording

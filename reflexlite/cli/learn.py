@@ -76,7 +76,7 @@ def _prepared_recording(args):
 
     import numpy as np
 
-    from ..learning._checks import time_unit_problem
+    from ..learning.twitch_phase import time_unit_problem
     from ..recording.files import load_recording
 
     recording = load_recording(args.recording)
@@ -105,7 +105,7 @@ def _prepared_recording(args):
 
 def _fit_error(exc, args):
     """A fit error as a message that names the file (and, for a bad sample, its line)."""
-    from ..learning._checks import SampleError
+    from ..learning.twitch_phase import SampleError
     from ..recording.files import first_data_line
 
     where = _where(args.recording)

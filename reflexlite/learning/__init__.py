@@ -1,32 +1,59 @@
-"""Learning rules, one a module.
+"""Learning the connectivity: the learner, its learning rules and what they receive.
 
-:data:`reflexlite.learning.learner.RULES` lists every rule by name.
+The learning stage is a rest (the thesis's noise collection) followed by the
+twitch phase: single muscle twitches of every leg muscle in turn.
 
-- :mod:`~reflexlite.learning.thesis`: the thesis's rule, eqs. 6-9, one pure
+- :mod:`~reflexlite.learning.learner` -- :class:`ConnectivityLearner`, the
+  scikit-learn style estimator, and :data:`RULES`, its rules by name;
+- :mod:`~reflexlite.learning.twitch_phase` -- :class:`TwitchPhase`, the
+  signals after the rest as every rule receives them (derivatives, the rest's
+  noise bands, eq. 9's scale), with the refusals of what cannot be learned;
+- :mod:`~reflexlite.learning.rule` -- :class:`Rule`, the base of a rule, and
+  :class:`RuleResult`;
+- :mod:`~reflexlite.learning.thesis` -- the thesis's rule, eqs. 6-9, one pure
   function per equation;
-- :mod:`~reflexlite.learning.differential`: differential Hebbian learning,
+- :mod:`~reflexlite.learning.differential` -- differential Hebbian learning,
   motor change times sensor change summed over lags;
-- :mod:`~reflexlite.learning.hebbian`: an online Hebbian rule from small
+- :mod:`~reflexlite.learning.hebbian` -- an online Hebbian rule from small
   random weights, with a learning curve.
-
-A rule is a small parameter holder (:class:`Rule`) whose ``learn(phase,
-threshold, max_lag)`` takes the :class:`LearningPhase` that the learner
-prepares and returns a :class:`RuleResult`.
 """
 
 from .differential import DifferentialRule, differential_hebbian
 from .hebbian import HebbianRule, hebbian_weights
-from .rule import LearningPhase, Rule, RuleResult, thresholded
-from .thesis import ThesisRule
+from .learner import RULES, ConnectivityLearner, NotFittedError, seeded_rule
+from .rule import Rule, RuleResult
+from .thesis import (
+    ThesisRule,
+    adjacency,
+    binarize_motors,
+    binarize_sensors,
+    connectivity,
+    noise_bounds,
+    quantify,
+    sensor_derivative,
+)
+from .twitch_phase import SampleError, TwitchPhase, twitch_phase
 
 __all__ = [
+    "RULES",
+    "ConnectivityLearner",
     "DifferentialRule",
     "HebbianRule",
-    "LearningPhase",
+    "NotFittedError",
     "Rule",
     "RuleResult",
+    "SampleError",
     "ThesisRule",
+    "TwitchPhase",
+    "adjacency",
+    "binarize_motors",
+    "binarize_sensors",
+    "connectivity",
     "differential_hebbian",
     "hebbian_weights",
-    "thresholded",
+    "noise_bounds",
+    "quantify",
+    "seeded_rule",
+    "sensor_derivative",
+    "twitch_phase",
 ]

@@ -4,7 +4,7 @@ The rule reads::
 
     Q_ij = - sum_{l=0..L} sum_t dM_i(t) dS_j(t + l) / (sum_t |dM_i(t)| * max_t |dS_j(t)|)
 
-with ``d`` the per-sample difference over the learning phase and ``L`` the
+with ``d`` the per-sample difference over the twitch phase and ``L`` the
 learner's ``max_lag``. A twitch's onset (``dM > 0``) and its end (``dM < 0``)
 are followed by sensor changes of opposite signs, so both edges add to ``Q``
 with the same sign: the rule does not depend on which edge a sensor's
@@ -110,11 +110,11 @@ class DifferentialRule(Rule):
         pass
 
     def learn(self, phase, threshold, max_lag):
-        """Apply the rule to a :class:`~reflexlite.learning.LearningPhase`.
+        """Apply the rule to a :class:`~reflexlite.learning.TwitchPhase`.
 
         Parameters
         ----------
-        phase : LearningPhase
+        phase : TwitchPhase
             The learning stage's derivatives, motors and noise bands.
         threshold : float
             The cut on ``|Q|``.

@@ -85,7 +85,7 @@ def running_max(magnitude, start):
 
 def hebbian_weights(motor, sensor, derivative, dt, *, tau, initial, motor_start=None, sensor_start=None,
                     record_at=()):
-    """Run the online rule over a learning phase.
+    """Run the online rule over a twitch phase.
 
     Parameters
     ----------
@@ -174,7 +174,7 @@ class HebbianRule(Rule):
     Attributes it sets on the learner: ``C_ = |W|`` (what is thresholded),
     ``Q_`` the thresholded ``-W / m``, ``best_lag_`` zeros (no lag), and
     ``history_time_`` (K,) with ``history_Q_`` (K, M, S): the learner's ``Q``
-    (unthresholded) at those times, the first after the learning phase's
+    (unthresholded) at those times, the first after the twitch phase's
     first sample (the random initial weights, unless a motor is active
     there) and the last at its end; ``weights_`` the final ``W``.
     """
@@ -193,11 +193,11 @@ class HebbianRule(Rule):
         self.record_every = record_every
 
     def learn(self, phase, threshold, max_lag):
-        """Apply the rule to a :class:`~reflexlite.learning.LearningPhase` (``max_lag`` is unused).
+        """Apply the rule to a :class:`~reflexlite.learning.TwitchPhase` (``max_lag`` is unused).
 
         Parameters
         ----------
-        phase : LearningPhase
+        phase : TwitchPhase
             The learning stage's derivatives, motors and noise bands.
         threshold : float
             The cut on ``|W|``.

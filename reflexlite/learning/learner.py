@@ -7,24 +7,17 @@ adjacency ``A``) and with which sign and strength (the quantified matrix
 ``Q``).
 
 :class:`ConnectivityLearner`, a scikit-learn style estimator, prepares the
-learning phase of a :class:`~reflexlite.recording.record.Recording` (the causal
+twitch phase of a :class:`~reflexlite.recording.record.Recording` (the causal
 derivative of every sensor, the noise band of each at rest, the scale of
-eq. 9) and hands it to a learning rule. The thesis's rule and its
-equations, one pure function each, are in :mod:`reflexlite.learning.thesis`
-and importable from here as before:
-:func:`~reflexlite.learning.thesis.sensor_derivative`,
-:func:`~reflexlite.learning.thesis.noise_bounds`, eq. 6's
-:func:`~reflexlite.learning.thesis.binarize_sensors` and
-:func:`~reflexlite.learning.thesis.binarize_motors`, eq. 7's
-:func:`~reflexlite.learning.thesis.connectivity`, eq. 8's
-:func:`~reflexlite.learning.thesis.adjacency` and eq. 9's
-:func:`~reflexlite.learning.thesis.quantify`.
+eq. 9: :mod:`reflexlite.learning.twitch_phase`) and hands it to a learning
+rule. The thesis's rule and its equations, one pure function each, are in
+:mod:`reflexlite.learning.thesis`.
 
 The estimator takes its learning rule as a parameter (``rule=``, dispatched
 through :data:`RULES`): ``"thesis"`` (eqs. 6-9, the default),
 ``"differential"`` (differential Hebbian, ``reflexlite.learning.differential``)
 or ``"hebbian"`` (an online Hebbian rule, ``reflexlite.learning.hebbian``).
-Every rule sees the same prepared learning phase and yields ``C``, ``A`` and
+Every rule sees the same prepared twitch phase and yields ``C``, ``A`` and
 ``Q`` of the same shapes and sign convention, so the reflex controller and
 the figures work with any of them.
 
@@ -38,36 +31,17 @@ import numpy as np
 
 from .. import _validate as check
 from ..recording.record import Recording
-from . import DifferentialRule, HebbianRule, Rule, ThesisRule
 from ._params import Params
-from ._twitch_phase import learning_phase
-from .thesis import (
-    adjacency,
-    binarize_motors,
-    binarize_sensors,
-    connectivity,
-    noise_bounds,
-    quantify,
-    sensor_derivative,
-)
+from .differential import DifferentialRule
+from .hebbian import HebbianRule
+from .rule import Rule
+from .thesis import ThesisRule
+from .twitch_phase import twitch_phase
 
 # Every bad input raises ValueError, even a wrong type (see recording.py).
 # ruff: noqa: TRY004
 
-__all__ = [
-    "MIN_REST_SAMPLES",
-    "RULES",
-    "ConnectivityLearner",
-    "NotFittedError",
-    "ThesisRule",
-    "adjacency",
-    "binarize_motors",
-    "binarize_sensors",
-    "connectivity",
-    "noise_bounds",
-    "quantify",
-    "sensor_derivative",
-]
+__all__ = ["MIN_REST_SAMPLES", "RULES", "ConnectivityLearner", "NotFittedError", "seeded_rule"]
 
 #: Fewest rest-phase samples :meth:`ConnectivityLearner.fit` accepts; fewer
 #: give noise bounds too narrow to mean anything.
@@ -151,10 +125,13 @@ class ConnectivityLearner(Params):
         for ``"thesis"``).
     rule_ : Rule
         The rule object used.
+    threshold_, max_lag_, margin_ : float, int, float
+        The threshold, largest lag and noise-band margin the fit used (the
+        rule's defaults where the parameters are ``None``).
     noise_min_, noise_max_ : numpy.ndarray, shape (S,)
         The noise band actually used (after ``margin``), in sensor units/s.
     derivative_scale_ : numpy.ndarray, shape (S,)
-        ``max |dS_j/dt|`` over the learning phase, the normaliser of eq. 9
+        ``max |dS_j/dt|`` over the twitch phase, the normaliser of eq. 9
         (and of the reflex's eq. 10); 1.0 for a sensor that never changes
         there, whose ``Q_`` column is 0 anyway.
     motor_names_, sensor_names_ : tuple of str
@@ -164,7 +141,7 @@ class ConnectivityLearner(Params):
     sample_rate_ : float
         The recording's sample rate (Hz, from the median step).
     inactive_motors_ : tuple of str
-        Motors never active in the learning phase (their rows are 0).
+        Motors never active in the twitch phase (their rows are 0).
     history_time_, history_Q_ : numpy.ndarray
         ``"hebbian"`` only: the learning curve's times (s) and ``Q`` at
         each, shape (K, M, S) (see ``reflexlite.expected.scores.learning_curve``).
@@ -244,19 +221,19 @@ class ConnectivityLearner(Params):
         ValueError
             If a parameter is invalid, ``recording`` is not a
             :class:`Recording`, the rest phase has fewer than
-            :data:`MIN_REST_SAMPLES` samples, the learning phase is empty or
+            :data:`MIN_REST_SAMPLES` samples, the twitch phase is empty or
             not longer than ``max_lag`` samples, or no motor is active in it;
             if a sensor column is a row index or a clock (it changes at every
             sample in one direction, or is named like pandas' ``Unnamed: 0``),
             a sensor with a zero-width noise band (the same derivative at
-            every rest sample) changes in the learning phase, no sensor
+            every rest sample) changes in the twitch phase, no sensor
             changes at all, or values are so large that the derivatives
             overflow (the message names the channel and time).
 
         Warns
         -----
         RuntimeWarning
-            If some motors are never active in the learning phase (they get
+            If some motors are never active in the twitch phase (they get
             zero rows), some sensors never change (zero columns), or the time
             axis does not look like seconds (a median sample period outside
             0.1 ms to 1 s).
@@ -266,7 +243,7 @@ class ConnectivityLearner(Params):
             raise ValueError(f"recording must be a reflexlite Recording, got {type(recording).__name__}")
         rest_until = check.finite("rest_until", rest_until)
 
-        phase, inactive = learning_phase(recording, rest_until, min_rest=MIN_REST_SAMPLES,
+        phase, inactive = twitch_phase(recording, rest_until, min_rest=MIN_REST_SAMPLES,
                                          uses_lag=rule.uses_lag, max_lag=max_lag, margin=margin,
                                          margin_given=self.margin)
         result = rule.learn(phase, threshold, max_lag)
@@ -278,6 +255,7 @@ class ConnectivityLearner(Params):
             setattr(self, name, value)
         self._extra_names = tuple(result.extra)
         self.rule_ = rule
+        self.threshold_, self.max_lag_, self.margin_ = threshold, max_lag, margin
         self.noise_min_, self.noise_max_ = phase.noise_min, phase.noise_max
         self.derivative_scale_ = phase.scale
         self.motor_names_ = tuple(recording.motor_names)
@@ -285,8 +263,8 @@ class ConnectivityLearner(Params):
         self.rest_until_ = rest_until
         self.sample_rate_ = recording.sample_rate
         self.inactive_motors_ = inactive
-        # to_dict reports the parameters this fit used, even if changed since.
-        self._fitted_params = (rule.name, rule.get_params(deep=True), threshold, max_lag, margin)
+        # to_dict reports the rule's parameters this fit used, even if changed since.
+        self._fitted_params = (rule.name, rule.get_params(deep=True))
         return self
 
     # ------------------------------------------------------------------
@@ -324,7 +302,8 @@ class ConnectivityLearner(Params):
             lists.
         """
         self._check_fitted()
-        rule, rule_params, threshold, max_lag, margin = self._fitted_params
+        rule, rule_params = self._fitted_params
+        threshold, max_lag, margin = self.threshold_, self.max_lag_, self.margin_
         return {
             "motors": list(self.motor_names_),
             "sensors": list(self.sensor_names_),
@@ -371,3 +350,34 @@ class ConnectivityLearner(Params):
         for name, row in zip(self.motor_names_, cells):
             lines.append(f"{name:<{label}}" + "".join(f"  {c:>{width}}" for c in row))
         return "\n".join(lines)
+
+    def to_frame(self, kind="Q"):
+        """A learned matrix as a labelled :class:`pandas.DataFrame`: rows motors, columns sensors.
+
+        Needs pandas (``pip install "reflexlite[dataframe]"``).
+
+        Parameters
+        ----------
+        kind : {"Q", "A", "C", "best_lag"}
+            Which matrix.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Indexed by :attr:`motor_names_` (index name ``"motor"``), one
+            column per :attr:`sensor_names_` (columns name ``"sensor"``).
+
+        Raises
+        ------
+        ImportError
+            If pandas is not installed.
+        """
+        self._check_fitted()
+        check.choice("kind", kind, (*_TABLE_KINDS, "best_lag"))
+        try:
+            import pandas as pd
+        except ImportError:  # pragma: no cover - pandas is an optional extra
+            raise ImportError('to_frame needs pandas: pip install "reflexlite[dataframe]"') from None
+        matrix = {"A": self.A_, "C": self.C_, "Q": self.Q_, "best_lag": self.best_lag_}[kind]
+        return pd.DataFrame(matrix.copy(), index=pd.Index(self.motor_names_, name="motor"),
+                            columns=pd.Index(self.sensor_names_, name="sensor"))

@@ -1,4 +1,10 @@
-"""What every learning rule receives and returns."""
+"""What every learning rule is: a parameter holder whose ``learn`` turns a twitch phase into C, A, Q.
+
+A rule receives the :class:`~reflexlite.learning.twitch_phase.TwitchPhase`
+the learner prepares and returns a :class:`RuleResult`; the learner
+(:class:`~reflexlite.learning.learner.ConnectivityLearner`) sets its
+matrices as ``C_``, ``A_``, ``Q_`` and ``best_lag_``.
+"""
 
 from __future__ import annotations
 
@@ -8,59 +14,6 @@ import numpy as np
 
 from .. import _validate as check
 from ._params import Params
-
-
-@dataclass(frozen=True, eq=False)
-class LearningPhase:
-    """The learning-phase signals, prepared once by :class:`~reflexlite.learning.learner.ConnectivityLearner`.
-
-    Attributes
-    ----------
-    time : ndarray, shape (T,)
-        Sample times of the learning phase, s.
-    motor : ndarray, shape (T, M)
-        Motor commands.
-    motor_before : ndarray, shape (M,)
-        The command of the last rest-phase sample, so that the first
-        learning sample's motor change is defined.
-    sensor : ndarray, shape (T, S)
-        Sensor values.
-    derivative : ndarray, shape (T, S)
-        Backward-difference sensor derivatives (the first uses the last rest
-        sample).
-    sensor_step : ndarray, shape (T, S)
-        Per-sample sensor change ``S(t) - S(t - 1)`` (the same boundary).
-    dt : ndarray, shape (T,)
-        ``time[k] - time[k - 1]``, s.
-    noise_min, noise_max : ndarray, shape (S,)
-        The noise band of each derivative (after the learner's margin).
-    rest_sensor_min, rest_sensor_max : ndarray, shape (S,)
-        Smallest and largest sensor values in the rest phase.
-    rest_motor_scale : ndarray, shape (M,)
-        Largest ``|command|`` in the rest phase.
-    scale : ndarray, shape (S,)
-        ``max_t |derivative|`` over the learning phase, 1 for a flat sensor
-        (eq. 9's normaliser).
-    """
-
-    time: np.ndarray
-    motor: np.ndarray
-    motor_before: np.ndarray
-    sensor: np.ndarray
-    derivative: np.ndarray
-    sensor_step: np.ndarray
-    dt: np.ndarray
-    noise_min: np.ndarray
-    noise_max: np.ndarray
-    rest_sensor_min: np.ndarray
-    rest_sensor_max: np.ndarray
-    rest_motor_scale: np.ndarray
-    scale: np.ndarray
-
-    @property
-    def motor_step(self):
-        """Per-sample motor change ``M(t) - M(t - 1)``, shape (T, M)."""
-        return np.diff(self.motor, axis=0, prepend=self.motor_before[None, :])
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,7 +55,7 @@ class Rule(Params):
     default_threshold = 0.0
     #: Lag used when the learner's ``max_lag`` is ``None``.
     default_max_lag = 0
-    #: Whether the rule uses ``max_lag`` (which must then be below the learning phase's length).
+    #: Whether the rule uses ``max_lag`` (which must then be below the twitch phase's length).
     uses_lag = True
 
     @staticmethod
@@ -111,7 +64,21 @@ class Rule(Params):
         return check.in_range("threshold", threshold, 0.0, 1.0, high_open=True)
 
     def learn(self, phase, threshold, max_lag):  # pragma: no cover - abstract
-        """Learn from a :class:`LearningPhase`; return a :class:`RuleResult`."""
+        """Learn from a twitch phase; return a :class:`RuleResult`.
+
+        Parameters
+        ----------
+        phase : TwitchPhase
+            The prepared signals (:class:`~reflexlite.learning.twitch_phase.TwitchPhase`).
+        threshold : float
+            The cut that makes a connection, checked by :meth:`check_threshold`.
+        max_lag : int
+            Largest lag in samples.
+
+        Returns
+        -------
+        RuleResult
+        """
         raise NotImplementedError
 
 

@@ -1,7 +1,7 @@
 """The thesis's learning rule: eqs. 6-9, one pure function per equation.
 
 This is the self-organisation stage of the thesis (section 4.2): from the
-learning phase of a recording that starts with a rest (noise) phase, find
+twitch phase of a recording that starts with a rest (noise) phase, find
 which sensors respond to which motor (the adjacency ``A``) and with which sign
 and strength (the quantified matrix ``Q``).
 
@@ -17,7 +17,7 @@ and strength (the quantified matrix ``Q``).
    connection.
 
 :class:`ThesisRule` runs eqs. 6-9 in order on the
-:class:`~reflexlite.learning.LearningPhase` that
+:class:`~reflexlite.learning.TwitchPhase` that
 :class:`~reflexlite.learning.learner.ConnectivityLearner` prepares (which computes the
 derivative and the noise bounds itself, with the functions above). Matrices
 are indexed ``[motor, sensor]``: one row per motor, one column per sensor, as
@@ -274,7 +274,7 @@ def quantify(derivative, motor, A, best_lag, dt, scale):
     scale : array_like, shape (S,)
         Positive per-sensor normaliser, the thesis's ``max(dS_j/dt)``;
         :class:`ConnectivityLearner` uses ``max_t |dS_j/dt|`` over the
-        learning phase.
+        twitch phase.
 
     Returns
     -------
@@ -373,11 +373,11 @@ class ThesisRule(Rule):
         pass
 
     def learn(self, phase, threshold, max_lag):
-        """Eqs. 6-9 on a :class:`~reflexlite.learning.LearningPhase`.
+        """Eqs. 6-9 on a :class:`~reflexlite.learning.TwitchPhase`.
 
         Parameters
         ----------
-        phase : LearningPhase
+        phase : TwitchPhase
             The learning stage's derivatives, motors and noise bands.
         threshold : float
             Eq. 8's ``T``, a cut on ``C``.
