@@ -125,7 +125,7 @@ def run(schedule, body=None, hill=None):
 
 
 if __name__ == "__main__":
-    from reflexlite.expected.thesis import check_connectivity
+    from reflexlite.expected.thesis import thesis_table
     from reflexlite.learning import ConnectivityLearner
     from reflexlite.protocol import learning_schedule
 
@@ -134,4 +134,4 @@ if __name__ == "__main__":
     print(f"MuJoCo peer: {plan.schedule.duration:g} s simulated in {wall:.3f} s ({plan.schedule.duration / wall:.0f}x real time)")
     learner = ConnectivityLearner(threshold=0.05, max_lag=5).fit(rec, rest_until=plan.rest_until)
     print(learner.table("Q"))
-    print("Hill sign pattern recovered:", check_connectivity(learner.Q_, "hill", learner.motor_names_, learner.sensor_names_).correct)
+    print("Hill sign pattern recovered:", thesis_table("hill").check(learner.Q_, learner.motor_names_, learner.sensor_names_).correct)

@@ -6,7 +6,7 @@ pytest.importorskip("mujoco")
 
 import mujoco_peer
 
-from reflexlite.expected.thesis import check_connectivity
+from reflexlite.expected.thesis import thesis_table
 from reflexlite.learning import ConnectivityLearner
 
 
@@ -23,7 +23,7 @@ def test_exp1_mujoco_peer(benchmark, exp1_plan):
     rec = benchmark.pedantic(once, rounds=3, iterations=1, warmup_rounds=0)
     benchmark.extra_info["stepping_loop_s"] = sorted(walls)[len(walls) // 2]
     learner = ConnectivityLearner(threshold=0.05, max_lag=5).fit(rec, rest_until=exp1_plan.rest_until)
-    check = check_connectivity(learner.Q_, "hill", learner.motor_names_, learner.sensor_names_)
+    check = thesis_table("hill").check(learner.Q_, learner.motor_names_, learner.sensor_names_)
     benchmark.extra_info.update(
         learner_A=learner.A_.tolist(), learner_Q=[[round(x, 4) for x in row] for row in learner.Q_.tolist()],
         motors=list(learner.motor_names_), sensors=list(learner.sensor_names_), hill_signs_recovered=bool(check.correct),

@@ -14,7 +14,7 @@ pytest.importorskip("mujoco")
 
 import mujoco_muscle_hip as hip
 
-from reflexlite.expected.thesis import expected_signs
+from reflexlite.expected.thesis import thesis_table
 from reflexlite.learning import ConnectivityLearner
 from reflexlite.recording.files import load_recording
 
@@ -39,7 +39,7 @@ def test_fixtures_are_what_the_generator_writes(name, convention, seed):
 @pytest.mark.parametrize("convention", ["after", "before"])
 def test_issue_finding_on_the_full_protocol(exp1_plan, convention):
     rec = hip.record(exp1_plan.schedule, convention=convention)
-    want = expected_signs("eccerobot", rec.motor_names, rec.sensor_names)
+    want = thesis_table("eccerobot").on(rec.motor_names, rec.sensor_names).signs
     thesis = ConnectivityLearner(rule="thesis").fit(rec, rest_until=exp1_plan.rest_until)
     forces = np.arange(4)
     got = np.sign(thesis.Q_)
@@ -62,7 +62,7 @@ def test_activation_time_constants(tau_act, tau_deact, convention):
     "after" case, and "before" at (5, 5), (10, 40) and (60, 60) ms.
     """
     rec, _ = hip.fixture(convention, seed=0, hip=hip.MuscleHip(tau_act=tau_act, tau_deact=tau_deact))
-    want = expected_signs("eccerobot", rec.motor_names, rec.sensor_names)
+    want = thesis_table("eccerobot").on(rec.motor_names, rec.sensor_names).signs
     for rule in ("differential", "hebbian"):
         np.testing.assert_array_equal(np.sign(ConnectivityLearner(rule=rule).fit(rec).Q_), want, err_msg=rule)
     if convention == "after":  # the thesis rule's limitation, at every one of these time constants

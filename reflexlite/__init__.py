@@ -34,7 +34,7 @@ Modules, by role:
 from ._version import __version__
 from .bodies import HIP, BodyParams, LegParams
 from .channels import Channels
-from .expected.thesis import ConnectivityCheck, check_connectivity
+from .expected import ConnectivityCheck, ExpectedTable, predict, thesis_table
 from .experiments import (
     ExperimentConfig,
     ExperimentResult,
@@ -60,6 +60,7 @@ __all__ = [
     "Channels",
     "ConnectivityCheck",
     "ConnectivityLearner",
+    "ExpectedTable",
     "EccerobotParams",
     "ExperimentConfig",
     "ExperimentResult",
@@ -73,15 +74,16 @@ __all__ = [
     "ReflexTest",
     "Schedule",
     "__version__",
-    "check_connectivity",
     "experiment_1",
     "experiment_2",
     "experiment_3",
     "learning_schedule",
     "load_recording",
     "muscle_params",
+    "predict",
     "reflex_stimulus",
     "reflex_test",
     "run_experiment",
     "simulate",
+    "thesis_table",
 ]

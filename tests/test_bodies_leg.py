@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from reflexlite.bodies import BODIES, PlanarBody, leg_body, leg_limb
-from reflexlite.bodies.leg import EXTERNAL_MUSCLES, LEG_MUSCLES, LEG_STRETCHES
+from reflexlite.bodies import BODIES, Limb, PlanarBody, leg_body, leg_limb
+from reflexlite.bodies.leg import EXTERNAL_MUSCLES, LEG_MUSCLES, LEG_REFLEX_STRETCHERS, LEG_STRETCHES
 from reflexlite.expected import bind_laws, linearize, predict, stretch_response
 
 G = 9.81
@@ -70,6 +70,18 @@ def test_the_stretch_map_is_what_the_body_does():
             assert stretched == set(LEG_STRETCHES[ext]), ext
     for m in LEG_MUSCLES:
         assert len(LEG.stretchers(m)) >= 1  # every muscle can be stretched from outside
+    # the reflex test pulls with the stretcher that lengthens the muscle most
+    for side in BODY.sides:
+        for m in LEG_MUSCLES:
+            most = max(LEG.stretchers(m), key=lambda e: response[side][e][m])
+            assert LEG_REFLEX_STRETCHERS[m] == most and BODY.channels().stretcher[side + m] == side + most
+
+
+def test_a_reflex_stretcher_must_stretch_its_muscle():
+    with pytest.raises(ValueError, match="reflex_stretchers\\['HF'\\]: 'E3' does not stretch 'HF'"):
+        Limb(LEG.chain, LEG.muscles, LEG.externals, LEG.stretches, reflex_stretchers={"HF": "E3"})
+    same = PlanarBody.from_dict(BODY.describe())  # the choice survives a recording's metadata
+    assert same == BODY and same.channels() == BODY.channels()
 
 
 def test_bad_legs_are_rejected():

@@ -7,7 +7,7 @@ import pytest
 from reflexlite import BodyModel
 from reflexlite.bodies.hip import HIP
 from reflexlite.channels import Channels
-from reflexlite.expected.thesis import check_connectivity, expected_signs
+from reflexlite.expected.thesis import thesis_table
 from reflexlite.protocol import reflex_stimulus
 
 
@@ -75,16 +75,16 @@ def test_a_second_body_brings_its_own_names():
     leg = knee_leg()
     assert leg.motor_names[:3] == ("M_RHF", "M_RHE", "M_RKF") and len(leg.sensor_names) == 24
     assert leg.muscle_of("L_RHAM") == "RHAM" and leg.antagonist["LRF"] == "LHAM" and leg.limb["RHAM"] == "R"
-    signs = expected_signs("hill", leg.motor_names, leg.sensor_names, names=leg)
+    signs = thesis_table("hill", leg).on(leg.motor_names, leg.sensor_names).signs
     assert signs.shape == (12, 24) and (signs != 0).sum() == 36  # three connections per motor
     i, j = leg.motor_names.index("M_RHAM"), leg.sensor_names.index("L_RRF")
     assert signs[i, j] == -1  # reciprocal inhibition from the antagonist's length
     q = signs.astype(float)
     q[leg.motor_names.index("M_LKF"), leg.sensor_names.index("F_RKF")] = 0.1
-    check = check_connectivity(q, "hill", leg.motor_names, leg.sensor_names, names=leg)
+    check = thesis_table("hill", leg).check(q, leg.motor_names, leg.sensor_names)
     assert check.cross_leg == 1 and check.false_connections == 1
     with pytest.raises(ValueError, match="M_RQ"):
-        expected_signs("hill", ("M_RQ",), leg.sensor_names, names=leg)
+        thesis_table("hill", leg).on( ("M_RQ",), leg.sensor_names).signs
 
 
 @pytest.mark.parametrize("kwargs, message", [

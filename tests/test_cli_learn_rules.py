@@ -33,7 +33,7 @@ def test_json_records_the_rule_and_its_parameters(hill_recording, tmp_path, caps
     assert captured.err == ""  # the rules agree on the Hill hip: no warning
     data = json.loads(out.read_text())
     assert (data["rule"], data["threshold"], data["max_lag"], data["rule_params"]) == (rule, threshold, max_lag, params)
-    assert data["sign_disagreements"] == []
+    assert data["opposite_signs"] == []
     assert data["Q"][0][4] > 0  # L_RQ excites M_RQ with every rule
 
 
@@ -56,8 +56,8 @@ def test_warns_where_thesis_and_differential_disagree(tmp_path, capsys):
                                "the differential rule Q = -0.7")
     assert "disagree in sign on 5 connection(s) that both find (3 shown)" in lines[3]
     data = json.loads(out.read_text())
-    assert len(data["sign_disagreements"]) == 5
-    assert {d["sensor"] for d in data["sign_disagreements"][:4]} >= {"F_RQ", "F_RB"}
+    assert len(data["opposite_signs"]) == 5
+    assert {d["sensor"] for d in data["opposite_signs"][:4]} >= {"F_RQ", "F_RB"}
     # with --rule differential the same comparison is made (the thesis rule with its defaults)
     assert main(["learn", str(COUNTEREXAMPLE), "--rule", "differential"]) == 0
     assert len(capsys.readouterr().err.strip().splitlines()) == 4

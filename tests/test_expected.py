@@ -3,18 +3,18 @@
 import numpy as np
 import pytest
 
-from reflexlite.expected.thesis import check_connectivity, expected_signs
+from reflexlite.expected.thesis import thesis_table
 
 MOTORS = ("M_RQ", "M_RB", "M_LQ", "M_LB")
 SENSORS = ("F_RQ", "F_RB", "F_LQ", "F_LB", "L_RQ", "L_RB", "L_LQ", "L_LB")
 
 
 def hill():
-    return expected_signs("hill", MOTORS, SENSORS)
+    return thesis_table("hill").on(MOTORS, SENSORS).signs
 
 
 def test_the_expected_table_scores_one():
-    check = check_connectivity(0.3 * hill(), "hill", MOTORS, SENSORS)
+    check = thesis_table("hill").check(0.3 * hill(), MOTORS, SENSORS)
     assert check.correct and check.score == 1.0
     assert (check.false_connections, check.missing_connections, check.wrong_signs) == (0, 0, 0)
 
@@ -24,7 +24,7 @@ def test_score_counts_every_entry_zeros_included():
     q[0, 4] = -q[0, 4]  # M_RQ <- L_RQ learned inhibitory: a wrong sign
     q[1, 1] = 0.0  # M_RB <- F_RB missing
     q[2, 4] = 0.01  # M_LQ <- L_RQ: a small false, cross-leg connection
-    check = check_connectivity(q, "hill", MOTORS, SENSORS)
+    check = thesis_table("hill").check(q, MOTORS, SENSORS)
     assert not check.correct
     assert (check.wrong_signs, check.missing_connections, check.false_connections, check.cross_leg) == (1, 1, 1, 1)
     assert check.score == pytest.approx(29 / 32)
@@ -33,13 +33,13 @@ def test_score_counts_every_entry_zeros_included():
 
 
 def test_an_all_zero_table_scores_the_fraction_of_expected_zeros():
-    check = check_connectivity(np.zeros((4, 8)), "hill", MOTORS, SENSORS)
+    check = thesis_table("hill").check(np.zeros((4, 8)), MOTORS, SENSORS)
     assert check.missing_connections == 12 and check.wrong_signs == 0
     assert check.score == pytest.approx(20 / 32)
 
 
 def test_an_all_inverted_table():
-    check = check_connectivity(-hill(), "eccerobot", MOTORS, SENSORS)
+    check = thesis_table("eccerobot").check(-hill(), MOTORS, SENSORS)
     # ECCEROBOT expects 16 connections; the inverted Hill table has 12, all of the opposite sign
     assert check.wrong_signs == 12 and check.missing_connections == 4 and check.false_connections == 0
     assert check.score == pytest.approx(16 / 32)
@@ -47,14 +47,14 @@ def test_an_all_inverted_table():
 
 def test_shape_mismatch_is_an_error():
     with pytest.raises(ValueError, match="shape"):
-        check_connectivity(np.zeros((4, 7)), "hill", MOTORS, SENSORS)
+        thesis_table("hill").check(np.zeros((4, 7)), MOTORS, SENSORS)
 
 
 def test_physiological_table_is_the_eccerobot_one():
-    np.testing.assert_array_equal(expected_signs("physiological", MOTORS, SENSORS),
-                                  expected_signs("eccerobot", MOTORS, SENSORS))
+    np.testing.assert_array_equal(thesis_table("physiological").on(MOTORS, SENSORS).signs,
+                                  thesis_table("eccerobot").on(MOTORS, SENSORS).signs)
     with pytest.raises(ValueError, match="muscle"):
-        expected_signs("mujoco", MOTORS, SENSORS)
+        thesis_table("mujoco").on(MOTORS, SENSORS).signs
 
 
 def _twitch_changes(params):
@@ -80,7 +80,7 @@ def test_expected_signs_derived_from_a_twitch(muscle, antagonist_share):
     from reflexlite.muscles import muscle_params
 
     change = _twitch_changes(muscle_params(muscle))
-    want = expected_signs(muscle, MOTORS, SENSORS)
+    want = thesis_table(muscle).on(MOTORS, SENSORS).signs
     derived = -np.sign(change)
     own_rise = np.array([change[i, i] for i in range(4)])
     antagonist = np.array([change[i, SENSORS.index("F_" + {"RQ": "RB", "RB": "RQ", "LQ": "LB", "LB": "LQ"}[m[2:]])]

@@ -1,11 +1,10 @@
-"""The check against a body's predicted table (``check_connectivity(..., prediction=)``)."""
+"""The check against a body's predicted table (``Prediction.check``)."""
 
 import numpy as np
 import pytest
 
 from reflexlite.bodies import leg_body
 from reflexlite.expected import predict
-from reflexlite.expected.thesis import check_connectivity, expected_signs
 
 
 @pytest.fixture(scope="module")
@@ -14,9 +13,7 @@ def prediction():
 
 
 def _check(prediction, learned):
-    names = leg_body().channels()
-    return check_connectivity(learned, "hill", prediction.motor_names, prediction.sensor_names, names=names,
-                              prediction=prediction)
+    return prediction.check(learned, prediction.motor_names, prediction.sensor_names)
 
 
 def test_the_predicted_signs_pass_their_own_check(prediction):
@@ -51,4 +48,4 @@ def test_a_flipped_firm_entry_is_wrong_and_an_either_entry_is_not_counted(predic
 
 def test_a_motor_the_prediction_does_not_name_is_refused(prediction):
     with pytest.raises(ValueError, match="M_RQ"):
-        expected_signs("hill", ("M_RQ",), prediction.sensor_names, prediction=prediction)
+        prediction.expected().on(("M_RQ",), prediction.sensor_names)

@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from reflexlite.bodies.hip import BodyParams, LegParams
-from reflexlite.expected.thesis import check_connectivity, expected_signs
+from reflexlite.expected.thesis import thesis_table
 from reflexlite.experiments import (
     ExperimentConfig,
     ReflexTest,
@@ -53,13 +53,13 @@ def test_experiment_3_reproduces_the_eccerobot_sign_table(seed):
 
 def test_expected_tables_differ_only_in_the_antagonist_force():
     motors, sensors = ("M_RQ", "M_RB", "M_LQ", "M_LB"), ("F_RQ", "F_RB", "F_LQ", "F_LB", "L_RQ", "L_RB", "L_LQ", "L_LB")
-    hill, ecc = expected_signs("hill", motors, sensors), expected_signs("eccerobot", motors, sensors)
+    hill, ecc = thesis_table("hill").on(motors, sensors).signs, thesis_table("eccerobot").on(motors, sensors).signs
     assert np.sum(hill != ecc) == 4
     assert hill[0].tolist() == [-1, 0, 0, 0, 1, -1, 0, 0]
     assert ecc[1].tolist() == [-1, -1, 0, 0, -1, 1, 0, 0]
     wrong = hill.copy()
     wrong[0, 6] = 1
-    assert check_connectivity(wrong, "hill", motors, sensors).cross_leg == 1
+    assert thesis_table("hill").check(wrong, motors, sensors).cross_leg == 1
 
 
 # -- property tests: bodies, muscles, amplitudes, seeds --------------------------------

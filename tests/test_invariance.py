@@ -46,7 +46,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from reflexlite import BodyModel, simulate
-from reflexlite.expected.thesis import expected_signs
+from reflexlite.expected.thesis import thesis_table
 from reflexlite.learning import RULES, ConnectivityLearner
 from reflexlite.muscles import EccerobotParams, HillParams, PhysiologicalParams
 from reflexlite.protocol import ProtocolParams, learning_schedule
@@ -88,7 +88,7 @@ def learn(rec, rule, rate=20.0):
 def errors(rec, rule, table, rate=20.0):
     """``(wrong signs, missing, false)`` connections against the expected table."""
     got = np.sign(learn(rec, rule, rate).Q_)
-    want = expected_signs(table, rec.motor_names, rec.sensor_names)
+    want = thesis_table(table).on(rec.motor_names, rec.sensor_names).signs
     return (int(np.sum((got != want) & (got != 0) & (want != 0))), int(np.sum((got == 0) & (want != 0))),
             int(np.sum((got != 0) & (want == 0))))
 
@@ -181,7 +181,7 @@ def test_b_time_constants_differential_signs_invariant(tau_act, tau_deact, seed)
     rec = physiological(tau_act, tau_deact, seed)
     got = np.sign(learn(rec, "differential").Q_)
     np.testing.assert_array_equal(got, np.sign(learn(physiological(seed=seed), "differential").Q_))
-    want = expected_signs("physiological", rec.motor_names, rec.sensor_names)
+    want = thesis_table("physiological").on(rec.motor_names, rec.sensor_names).signs
     antagonist = _antagonist_forces(rec)
     np.testing.assert_array_equal(got[~antagonist], want[~antagonist])
     assert np.all(got[antagonist] == 0)

@@ -37,7 +37,7 @@ def test_the_leg_learns_the_table_its_mechanics_predict(leg):
     assert leg.config.protocol.n_smt == 90  # 7.5 twitches per leg muscle, as in the thesis
     saved = json.loads(json.dumps(leg.to_dict()))  # connectivity.json's content
     assert saved["body"] == "leg" and saved["check"]["basis"] == "prediction"
-    assert saved["predicted"]["signs"] == leg.config.prediction().signs.tolist()
+    assert saved["predicted"]["signs"] == leg.config.expected().signs.tolist() == leg.expected.signs.tolist()
     assert saved["predicted"]["comparison"]["correct"]
 
 
@@ -82,7 +82,7 @@ def test_the_body_is_a_config_field_and_a_sweep_axis():
     assert ExperimentConfig().body == "hip" and ExperimentConfig().names().leg == ("RQ", "RB", "LQ", "LB")
     config = experiment_config({"body": "leg"})
     assert config.body == "leg" and config.model().names.leg[:2] == ("RHF", "RHE")
-    assert config.prediction() is not None and ExperimentConfig().prediction() is None
+    assert config.expected().basis == "prediction" and ExperimentConfig().expected().basis == "thesis"
     with pytest.raises(ValueError, match="body must be one of"):
         experiment_config({"body": "knee"})
     with pytest.raises(ValueError, match="reflex_muscles"):

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from reflexlite.expected.scores import selectivity, sign_disagreements
+from reflexlite.expected.scores import opposite_signs, selectivity
 
 EXPECTED = np.array([[1, 0, -1], [0, 1, 0]])  # 3 connections, 3 unconnected pairs
 
@@ -53,11 +53,11 @@ def test_errors():
         selectivity([[np.nan, 0.0]], [[1, 0]])
 
 
-def test_sign_disagreements():
+def test_opposite_signs():
     a = [[0.5, -0.1, 0.0], [0.2, 0.0, -0.3]]
     b = [[-0.4, -0.2, 0.7], [-0.1, 0.3, 0.0]]
-    got = sign_disagreements(a, b, ["M_a", "M_b"], ["s1", "s2", "s3"])
+    got = opposite_signs(a, b, ["M_a", "M_b"], ["s1", "s2", "s3"])
     assert got == [("M_a", "s1", 0.5, -0.4), ("M_b", "s1", 0.2, -0.1)]
-    assert sign_disagreements(a, a, ["M_a", "M_b"], ["s1", "s2", "s3"]) == []
+    assert opposite_signs(a, a, ["M_a", "M_b"], ["s1", "s2", "s3"]) == []
     with pytest.raises(ValueError, match="must both be"):
-        sign_disagreements(a, b, ["M_a"], ["s1", "s2", "s3"])
+        opposite_signs(a, b, ["M_a"], ["s1", "s2", "s3"])

@@ -21,7 +21,7 @@ def test_python_dash_m_runs_the_command_line():
 def test_the_readme_needs_one_import():
     for name in ("experiment_1", "experiment_2", "experiment_3", "run_experiment", "ExperimentConfig",
                  "ProtocolParams", "learning_schedule", "ConnectivityLearner", "ReflexController",
-                 "check_connectivity", "simulate", "BodyModel", "Recording", "load_recording"):
+                 "thesis_table", "simulate", "BodyModel", "Recording", "load_recording"):
         assert name in rl.__all__ and hasattr(rl, name), name
     assert sorted(rl.__all__) == sorted(set(rl.__all__))
 

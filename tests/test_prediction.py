@@ -9,7 +9,7 @@ from reflexlite.bodies import PELVIS, Joint, MusclePath, PlanarBody, Segment, hi
 from reflexlite.bodies.hip import HIP
 from reflexlite.bodies.leg import LEG_PATHS
 from reflexlite.expected import bind_laws, learner_window, linearize, predict, pulse_response
-from reflexlite.expected.thesis import expected_signs
+from reflexlite.expected.thesis import thesis_table
 
 G = 9.81
 
@@ -20,7 +20,7 @@ def test_hip_prediction_is_the_thesis_table(muscle, amplitude):
     p = predict(hip_body(), muscle, amplitude=amplitude)
     assert p.motor_names == HIP.motor_names
     assert p.sensor_names == HIP.sensor_names
-    np.testing.assert_array_equal(p.signs, expected_signs(muscle, HIP.motor_names, HIP.sensor_names))
+    np.testing.assert_array_equal(p.signs, thesis_table(muscle).on(HIP.motor_names, HIP.sensor_names).signs)
     assert not p.either.any()
 
 

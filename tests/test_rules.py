@@ -19,7 +19,7 @@ import pytest
 
 from reflexlite import BodyModel, simulate
 from reflexlite.expected.scores import learning_curve, selectivity
-from reflexlite.expected.thesis import expected_signs
+from reflexlite.expected.thesis import thesis_table
 from reflexlite.learning import (
     RULES,
     ConnectivityLearner,
@@ -54,7 +54,7 @@ def mujoco(request):
 
 
 def signs(learner, table):
-    expected = expected_signs(table, learner.motor_names_, learner.sensor_names_)
+    expected = thesis_table(table).on(learner.motor_names_, learner.sensor_names_).signs
     return np.sign(learner.Q_).astype(int), expected
 
 
@@ -303,7 +303,7 @@ def test_hebbian_is_deterministic_and_seeded(exp1):
 
 def test_hebbian_learning_curve_on_experiment_1(exp1):
     learner = ConnectivityLearner(rule="hebbian").fit(exp1)
-    expected = expected_signs("hill", learner.motor_names_, learner.sensor_names_)
+    expected = thesis_table("hill").on(learner.motor_names_, learner.sensor_names_).signs
     curve = learning_curve(learner, expected)
     assert curve.time[0] == pytest.approx(20.0) and curve.time[-1] == pytest.approx(exp1.time[-1])
     assert np.all(np.diff(curve.time) > 0) and curve.time.size == curve.selectivity.size
@@ -318,4 +318,4 @@ def test_hebbian_learning_curve_on_experiment_1(exp1):
 def test_learning_curve_needs_a_rule_that_records_one(exp1):
     learner = ConnectivityLearner().fit(exp1)
     with pytest.raises(ValueError, match="no recorded weights \\(rule 'thesis'\\)"):
-        learning_curve(learner, expected_signs("hill", learner.motor_names_, learner.sensor_names_))
+        learning_curve(learner, thesis_table("hill").on(learner.motor_names_, learner.sensor_names_).signs)

@@ -4,7 +4,7 @@ import pytest
 
 from reflexlite.experiments import ExperimentConfig, experiment_1
 from reflexlite.protocol import ProtocolParams
-from reflexlite.studies import gain_scan, run_study, twitch_response
+from reflexlite.studies import gain_scan, outcome, run_study, twitch_response
 
 FAST = ExperimentConfig(protocol=ProtocolParams(n_smt=8, smt_wait=10.0, noise_step=0.5), reflex_muscles=("RQ",))
 
@@ -22,6 +22,19 @@ def test_pool_and_serial_give_identical_records_and_the_cache_is_reused(tmp_path
     assert r["seed"] == 0 and set(r["thresholds"]) == {"0.1"} and set(r["reflex"]) == {"RQ"}
     assert r["correct"] == (r["score"] == 1.0)
     assert r["reflex"]["RQ"]["stretch_cm"] < r["reflex"]["RQ"]["passive_stretch_cm"]
+
+
+@pytest.mark.filterwarnings("ignore:motor\\(s\\) never active")  # 12 twitches on 12 muscles: a few go without
+def test_a_threshold_refit_is_checked_against_the_experiments_own_table():
+    # the leg's table is its prediction: the refit at another threshold is checked against it too
+    # (it was checked against the thesis's hip table and raised: 'M_RHF' is not one of the motors)
+    config = ExperimentConfig(body="leg", protocol=ProtocolParams(n_smt=12))
+    record = outcome(config, 0, thresholds=(0.05,), reflex=False)
+    refit = record["thresholds"]["0.05"]
+    assert refit["basis"] == "prediction" and record["basis"] == "prediction"
+    assert refit["expected"] == record["expected"] and refit["either"] == record["either"]
+    # the learner's own threshold (0.05): the refit is the same fit, the same check
+    assert {k: refit[k] for k in ("correct", "score", "learned")} == {k: record[k] for k in ("correct", "score", "learned")}
 
 
 def test_twitch_response_matches_figures_6_and_7():

@@ -82,6 +82,11 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
         a muscle left out gets the muscle whose moment arms oppose its own most.
     labels : mapping or pairs of str -> str, optional
         Readable names of muscles and externals (default: their codes).
+    reflex_stretchers : mapping or pairs of str -> str, optional
+        For a muscle several externals stretch, the one the reflex test pulls
+        with (one of those ``stretches`` names for it); a muscle left out
+        gets its one stretcher, or the one that lengthens it most under a
+        steady pull (:meth:`reflexlite.bodies.planar.PlanarBody.channels`).
     """
 
     chain: Chain
@@ -90,6 +95,7 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
     stretches: tuple = ()
     antagonists: tuple = ()
     labels: tuple = ()
+    reflex_stretchers: tuple = ()
 
     def __post_init__(self):
         if not isinstance(self.chain, Chain):
@@ -126,12 +132,17 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
                                  "at the hanging posture")
         antagonists = _name_map("antagonists", self.antagonists, dict(muscles), dict(muscles))
         labels = _name_map("labels", self.labels, dict(muscles + externals), None)
+        reflex = _name_map("reflex_stretchers", self.reflex_stretchers, dict(muscles), dict(externals))
+        for m, e in reflex:
+            if m not in dict(stretches)[e]:
+                raise ValueError(f"reflex_stretchers[{m!r}]: {e!r} does not stretch {m!r} (stretches)")
         set_ = object.__setattr__
         set_(self, "muscles", muscles)
         set_(self, "externals", externals)
         set_(self, "stretches", tuple(stretches))
         set_(self, "antagonists", antagonists)
         set_(self, "labels", labels)
+        set_(self, "reflex_stretchers", reflex)
 
     # -- names and lookup -----------------------------------------------------------------
 

@@ -159,12 +159,12 @@ class PlanarBody:  # dataclass fields: numpydoc ignore=PR02
         order. A muscle's antagonist is its limb's ``antagonists`` entry, or
         else the muscle whose moment arms at the hanging posture oppose its
         own most. Its *stretcher* (the external muscle the reflex test pulls
-        with) is its one entry in the limb's ``stretches`` or, where several
-        externals stretch it (every muscle of the six-muscle leg has two),
-        the one that lengthens it most over a 0.5 s, 1 N pulse from rest
-        (:func:`reflexlite.expected.stretch_response`, relaxed Hill
-        muscles); a muscle no ``stretches`` entry names gets the external
-        that lengthens it most (the thesis's hip: :data:`~reflexlite.bodies.hip.HIP`).
+        with) is the limb's ``reflex_stretchers`` entry, else its one entry in
+        ``stretches``; where several externals stretch it and the limb names
+        none (or ``stretches`` names none at all), the one that lengthens it
+        most under a steady pull at the hanging posture, against the
+        stiffness of gravity and the joints. The thesis's hip's names are
+        :data:`~reflexlite.bodies.hip.HIP`.
 
         Returns
         -------
@@ -226,7 +226,8 @@ class PlanarBody:  # dataclass fields: numpydoc ignore=PR02
                                          paths(limb["externals"]),
                                          tuple((e, tuple(t)) for e, t in limb["stretches"]),
                                          tuple(map(tuple, limb.get("antagonists", ()))),
-                                         tuple(map(tuple, limb.get("labels", ()))))))
+                                         tuple(map(tuple, limb.get("labels", ()))),
+                                         tuple(map(tuple, limb.get("reflex_stretchers", ()))))))
             return cls(tuple(limbs), gravity=data["gravity"], name=data["name"])
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"not the description of a PlanarBody: {exc}") from None
@@ -234,7 +235,7 @@ class PlanarBody:  # dataclass fields: numpydoc ignore=PR02
 
 @functools.lru_cache(maxsize=32)
 def _channels(body):
-    stretch = None  # the linear stretch response, computed only if some muscle needs it
+    stretch = {}  # per limb, the static stretches, computed only if some muscle needs them
     antagonist, stretcher, label, limb_of, leg, external = {}, {}, {}, {}, [], []
     for side, limb in body.limbs:
         given = dict(limb.antagonists)
@@ -255,11 +256,11 @@ def _channels(body):
             candidates = limb.stretchers(m) or limb.external_names
             if not candidates:
                 raise ValueError(f"limb {side!r} has no external muscle to stretch {m!r} with")
-            if len(candidates) > 1:
-                if stretch is None:
-                    from ..expected import stretch_response
-
-                    stretch = stretch_response(body)
+            if m in dict(limb.reflex_stretchers):
+                candidates = [dict(limb.reflex_stretchers)[m]]
+            elif len(candidates) > 1:
+                if side not in stretch:
+                    stretch[side] = _static_stretches(limb, body.gravity)
                 candidates = [max(candidates, key=lambda e: stretch[side][e][m])]
             stretcher[name] = side + candidates[0]
         external += [side + e for e in limb.external_names]
@@ -269,3 +270,18 @@ def _channels(body):
             limb_of[side + m] = side
     names = Channels(tuple(leg), tuple(external), antagonist, stretcher, limb_of, label)
     return names
+
+
+def _static_stretches(limb, gravity, h=1e-6):
+    # {external: {muscle: dl}}: each leg muscle's lengthening (m) under a steady 1 N pull of each
+    # external at the hanging posture, against the stiffness of gravity and the joints (relaxed
+    # muscles add next to nothing): dq = K^-1 r_e, dl_m = -r_m . dq
+    chain = limb.chain
+    q = chain.hanging_posture(gravity)
+    eye = np.eye(chain.n_joints)
+    stiffness = -np.column_stack([(chain.static_torques(q + h * e, gravity)
+                                   - chain.static_torques(q - h * e, gravity)) / (2 * h) for e in eye])
+    compliance = np.linalg.pinv(stiffness)  # no stiffness at all (no gravity, no springs): no stretch
+    arms = limb.moment_arms(q)
+    return {e: {m: float(-arms[m] @ compliance @ arms[e]) for m in limb.muscle_names}
+            for e in limb.external_names}

@@ -120,7 +120,7 @@ def _fit_error(exc, args):
 def _run_learn(args, out):
     import warnings
 
-    from ..expected.scores import sign_disagreements
+    from ..expected.scores import opposite_signs
     from ..learning import HebbianRule
     from ..learning.learner import ConnectivityLearner
 
@@ -153,7 +153,7 @@ def _run_learn(args, out):
                 fitted[name] = ConnectivityLearner(rule=name, margin=args.margin).fit(
                     recording, rest_until=args.rest_until)
     thesis, differential = fitted["thesis"], fitted["differential"]
-    disagree = sign_disagreements(thesis.Q_, differential.Q_, learner.motor_names_, learner.sensor_names_)
+    disagree = opposite_signs(thesis.Q_, differential.Q_, learner.motor_names_, learner.sensor_names_)
 
     _print_matrices(learner, sys.stderr if to_stdout else out)
     for motor, sensor, q_thesis, q_diff in disagree[:_SHOWN_DISAGREEMENTS]:
@@ -168,8 +168,8 @@ def _run_learn(args, out):
                       RuntimeWarning, stacklevel=2)
     if args.json is not None:
         data = learner.to_dict()
-        data["sign_disagreements"] = [{"motor": m, "sensor": s_, "thesis": a, "differential": b}
-                                      for m, s_, a, b in disagree]
+        data["opposite_signs"] = [{"motor": m, "sensor": s_, "thesis": a, "differential": b}
+                                  for m, s_, a, b in disagree]
         if to_stdout:
             out.write(json.dumps(data, indent=2) + "\n")
             return

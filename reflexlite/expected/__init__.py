@@ -1,9 +1,22 @@
-"""The body predicts the reflexes: the sign of every connection, from the mechanics.
+"""Which signs the learner should find: the thesis's table, the body's own prediction, the check.
 
-The thesis's claim is that the reflexes a body learns from single muscle
-twitches reflect its mechanics. This package turns the claim into a
-prediction: from the body at rest, which sign of ``Q(M_i -> S_j)`` the
-learner (:mod:`reflexlite.learning.learner`, eqs. 6-9) should find.
+- :mod:`~reflexlite.expected.table` -- :class:`ExpectedTable`, one expected
+  sign per motor and sensor with its undecided ("either") entries, and
+  :meth:`ExpectedTable.check`, a fitted learner against it
+  (:class:`ConnectivityCheck`);
+- :mod:`~reflexlite.expected.thesis` -- the thesis's table for the hip, per
+  muscle model (:func:`thesis_table`);
+- :mod:`~reflexlite.expected.prediction` -- :func:`predict`: the table a body's
+  mechanics predict, for any planar body;
+- :mod:`~reflexlite.expected.linear`, :mod:`~reflexlite.expected.twitch` --
+  what the prediction computes (below);
+- :mod:`~reflexlite.expected.scores` -- selectivity and learning curves.
+
+The body predicts the reflexes. The thesis's claim is that the reflexes a
+body learns from single muscle twitches reflect its mechanics. This package
+turns the claim into a prediction: from the body at rest, which sign of
+``Q(M_i -> S_j)`` the learner (:mod:`reflexlite.learning.learner`, eqs. 6-9)
+should find.
 
 What the learner measures. Eq. 9's numerator for a twitch of motor ``i``
 starting at sample ``k0`` and lasting ``N`` samples, at lag ``l``, is the
@@ -28,7 +41,7 @@ change over the twitch, and the sign of Q is the opposite of its sign**
   nonlinear limb and muscle laws (force-velocity, spools), for entries the
   force profile decides.
 - :mod:`~reflexlite.expected.prediction` -- :func:`predict`, the table of
-  signs with its "either" margins, and the comparison with a learned Q.
+  signs with its "either" margins.
 
 Force signs follow from the muscle model, as in the thesis: a muscle's own
 force rises while it is driven (inhibitory ``F_i -> M_i``); another muscle's
@@ -48,19 +61,31 @@ from .linear import (
     rest_posture,
 )
 from .prediction import Prediction, learner_window, predict, stretch_response
+from .scores import LearningCurve, learning_curve, opposite_signs, selectivity
+from .table import ConnectivityCheck, ExpectedTable, sign_disagreements
+from .thesis import EXPECTED_MODELS, thesis_table
 from .twitch import twitch_states
 
 __all__ = [
+    "EXPECTED_MODELS",
+    "ConnectivityCheck",
+    "ExpectedTable",
+    "LearningCurve",
     "Linearization",
     "Prediction",
     "bind_laws",
     "bound_laws",
     "learner_window",
+    "learning_curve",
     "linearize",
+    "opposite_signs",
     "predict",
     "pulse_response",
     "relaxed_forces",
     "rest_posture",
+    "selectivity",
+    "sign_disagreements",
     "stretch_response",
+    "thesis_table",
     "twitch_states",
 ]

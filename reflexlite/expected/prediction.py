@@ -1,4 +1,4 @@
-"""The predicted sign table of Q, and its comparison with a learned one.
+"""The predicted sign table of Q: what a body's own mechanics say the learner will find.
 
 :func:`predict` runs, for every muscle ``i`` of every limb, either the exact
 linear response to a 1 N tension pulse (:mod:`~reflexlite.expected.linear`,
@@ -23,8 +23,9 @@ import numpy as np
 
 from .. import _validate as check
 from ..bodies.planar import PlanarBody
+from ..channels import Channels
 from .linear import bound_laws, linearize, muscle_record, pulse_response, relaxed_forces
-from .thesis import sign_disagreements
+from .table import ExpectedTable, sign_disagreements
 from .twitch import sensor_readings, twitch_states
 
 # Every bad input raises ValueError, even a wrong type (the package's convention).
@@ -55,6 +56,8 @@ class Prediction:
     settings : dict
         ``duration``, ``lag``, ``sample_rate``, ``margin``, ``force_floor``,
         ``amplitude``, ``muscle``.
+    names : Channels
+        The body's channel names.
     """
 
     motor_names: tuple
@@ -65,6 +68,40 @@ class Prediction:
     short_pulse: np.ndarray
     same_limb: np.ndarray
     settings: dict
+    names: Channels
+
+    #: What the table is based on (an :class:`~reflexlite.expected.table.ExpectedTable`'s ``basis``).
+    basis = "prediction"
+
+    def expected(self):
+        """The predicted signs and "either" entries as an :class:`~reflexlite.expected.table.ExpectedTable`.
+
+        Returns
+        -------
+        ExpectedTable
+            With ``basis="prediction"``.
+        """
+        return ExpectedTable(self.motor_names, self.sensor_names, self.signs, self.either, self.names,
+                             "prediction")
+
+    def check(self, learned, motor_names=None, sensor_names=None):
+        """Compare a fitted learner (or a learned Q with its names) with the prediction.
+
+        :meth:`ExpectedTable.check <reflexlite.expected.table.ExpectedTable.check>`
+        of :meth:`expected`: "either" entries are not counted.
+
+        Parameters
+        ----------
+        learned : ConnectivityLearner or array_like, shape (M, S)
+            A fitted learner, or a learned ``Q`` with ``motor_names`` and ``sensor_names``.
+        motor_names, sensor_names : sequence of str, optional
+            The rows and columns of a matrix ``learned``.
+
+        Returns
+        -------
+        ConnectivityCheck
+        """
+        return self.expected().check(learned, motor_names, sensor_names)
 
     def length_columns(self):
         """Indices of the ``L_`` sensors.
@@ -299,9 +336,9 @@ def predict(body, muscle="hill", external=None, *, duration=0.5, lag=1, sample_r
     settings = {"duration": duration, "lag": lag if np.ndim(lag) == 0 else "per entry",
                 "sample_rate": sample_rate, "margin": margin, "force_floor": force_floor,
                 "amplitude": amplitude, "muscle": getattr(params, "name", type(params).__name__)}
-    return Prediction(tuple("M_" + a for a in actuators),
-                      tuple("F_" + a for a in actuators) + tuple("L_" + a for a in actuators),
-                      response, signs, either, short, same, settings)
+    names = body.channels()
+    return Prediction(names.motor_names, names.sensor_names, response, signs, either, short, same, settings,
+                      names)
 
 
 def stretch_response(body, muscle="hill", external=None, *, duration=0.5):

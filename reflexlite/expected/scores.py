@@ -1,10 +1,11 @@
-"""Comparing learning rules: selectivity, learning curves and sign disagreements.
+"""Scores beyond the check: selectivity, learning curves, and two learned tables' opposite signs.
 
-The per-entry ``score`` and the count of wrong signs live with the expected
-signs, in :class:`reflexlite.expected.thesis.ConnectivityCheck`. The functions here
-take the expected sign table (e.g. from
-:func:`reflexlite.expected.thesis.expected_signs`) as input, so they apply to any
-body whose expected connections can be written down.
+The check itself (the strict verdict, the per-entry ``score``, the counts of
+wrong, missing and false connections) is
+:meth:`reflexlite.expected.table.ExpectedTable.check`. The functions here take
+an expected sign matrix (an :class:`~reflexlite.expected.table.ExpectedTable`'s
+``signs``) as input, so they apply to any body whose expected connections can
+be written down.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 
 from .. import _validate as check
 
-__all__ = ["LearningCurve", "learning_curve", "selectivity", "sign_disagreements"]
+__all__ = ["LearningCurve", "learning_curve", "opposite_signs", "selectivity"]
 
 
 def _expected(expected, shape):
@@ -51,7 +52,7 @@ def selectivity(strength, expected, *, signed=False):
         Mann-Whitney statistic divided by the number of pairs): 1 when a
         threshold could separate them perfectly, 0.5 for no better than
         chance. Unless ``signed``, it ignores signs: see
-        ``ConnectivityCheck`` for those.
+        :class:`~reflexlite.expected.table.ConnectivityCheck` for those.
     """
     raw = check.finite_array("strength", strength, ndim=2)
     connected = _expected(expected, raw.shape)
@@ -141,7 +142,7 @@ def learning_curve(learner, expected):
     return LearningCurve(np.asarray(learner.history_time_, dtype=float), auc, agree)
 
 
-def sign_disagreements(q_a, q_b, motor_names, sensor_names):
+def opposite_signs(q_a, q_b, motor_names, sensor_names):
     """Connections that two learned matrices both find but with opposite signs.
 
     Parameters

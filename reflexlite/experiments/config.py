@@ -16,6 +16,8 @@ from dataclasses import dataclass, field, replace
 from .. import _validate as check
 from ..bodies import PlanarBody, make_body
 from ..bodies.hip import HIP, BodyParams
+from ..expected.prediction import predict
+from ..expected.thesis import thesis_table
 from ..learning.learner import RULES, ConnectivityLearner, seeded_rule
 from ..model import BodyModel
 from ..muscles import MUSCLE_MODELS, muscle_params
@@ -159,7 +161,7 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
 
     @property
     def is_hip(self):  # property: numpydoc ignore=RT01
-        """Whether the body is the thesis's hip (by name or as a :class:`~reflexlite.bodies.hip.BodyParams`)."""
+        """Whether the body is the thesis's hip (by name or as a :class:`~reflexlite.bodies.BodyParams`)."""
         return isinstance(self.body, BodyParams) or self.body == "hip"
 
     def planar_body(self):
@@ -218,18 +220,20 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
         """
         return self.names().leg if self.reflex_muscles is None else self.reflex_muscles
 
-    def prediction(self):
-        """The body's predicted table (:func:`reflexlite.expected.predict`); None for the hip.
+    def expected(self):
+        """Which signs the learner should find: the thesis's table on the hip, else the body's prediction.
 
         Returns
         -------
-        Prediction or None
-            None for the hip, whose table is the thesis's.
+        ExpectedTable or Prediction
+            :func:`~reflexlite.expected.thesis.thesis_table` of ``muscle`` for
+            the hip; for any other body the table its mechanics predict
+            (:func:`~reflexlite.expected.prediction.predict`, at the
+            protocol's twitch duration and the sample rate). Either checks a
+            fitted learner with ``.check(learner)``.
         """
         if self.is_hip:
-            return None
-        from ..expected import predict
-
+            return thesis_table(self.muscle)
         return predict(self.planar_body(), self.leg_muscle_params(), duration=self.protocol.smt_duration,
                        sample_rate=self.sample_rate)
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass, replace
 
 from .. import _validate as check
 from ..bodies.hip import HIP
-from ..expected.thesis import ConnectivityCheck, check_connectivity
+from ..expected.table import ConnectivityCheck
 from ..learning.learner import ConnectivityLearner
 from ..protocol import ProtocolParams, ProtocolPlan, learning_schedule
 from ..recording.record import Recording
@@ -52,8 +52,10 @@ class ExperimentResult:
         The learning stage.
     learner : ConnectivityLearner
         Fitted on ``recording``.
+    expected : ExpectedTable or Prediction
+        The signs the learner should find (:meth:`ExperimentConfig.expected`).
     check : ConnectivityCheck
-        Learned signs against the thesis's (the hip) or the body's predicted ones.
+        The learned signs against them.
     reflexes : dict of str to ReflexTest
         One reflex test per stretched muscle (empty without the reflex test).
     """
@@ -64,6 +66,7 @@ class ExperimentResult:
     plan: ProtocolPlan
     recording: Recording
     learner: ConnectivityLearner
+    expected: object
     check: ConnectivityCheck
     reflexes: dict
 
@@ -102,7 +105,7 @@ class ExperimentResult:
             body=self.config.planar_body().name,
             check=self.check.to_dict(),
         )
-        prediction = self.config.prediction() if self.check.basis == "prediction" else None
+        prediction = self.expected if self.expected.basis == "prediction" else None
         if prediction is not None:
             out["predicted"] = {"motor_names": list(prediction.motor_names),
                                 "sensor_names": list(prediction.sensor_names),
@@ -159,8 +162,7 @@ def run_experiment(config=None, seed=0, *, name="experiment", reflex=True):
         raise ValueError(f"config must be an ExperimentConfig, got {type(config).__name__}")
     model, plan, recording = learning_stage(config, seed)
     learner = config.learner(seed).fit(recording, rest_until=plan.rest_until)
-    result_check = check_connectivity(learner.Q_, config.muscle, learner.motor_names_, learner.sensor_names_,
-                                      names=model.names, prediction=config.prediction())
+    expected = config.expected()
     if reflex and config.rule != "thesis":
         # measured on Experiment 1 (Hill, seed 0): first commands 55 (differential), 5.6 (hebbian),
         # 1.9 (thesis)
@@ -168,7 +170,8 @@ def run_experiment(config=None, seed=0, *, name="experiment", reflex=True):
                       f"(the thesis rule); this rule's Q is on another scale, so the commands are not the "
                       f"thesis's (set reflex_gain)", RuntimeWarning, stacklevel=2)
     tests = {m: reflex_test(model, learner, config, m) for m in config.stretched_muscles()} if reflex else {}
-    return ExperimentResult(name, config, int(seed), plan, recording, learner, result_check, tests)
+    return ExperimentResult(name, config, int(seed), plan, recording, learner, expected,
+                            expected.check(learner), tests)
 
 
 #: Each experiment's own leg-muscle model, by result name; ``muscle=`` overrides it.

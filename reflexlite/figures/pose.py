@@ -276,7 +276,8 @@ class BodyLayout:
             need = [f"L_{side}{m}" for m in limb.muscle_names]
             missing = [n for n in need if n not in recording.sensor_names]
             if missing:
-                raise ValueError(f"cannot recover {', '.join(wanted)}: the recording lacks {', '.join(missing)}")
+                raise ValueError(f"cannot recover {', '.join(wanted)}: "
+                                 f"the recording lacks {', '.join(missing)}")
             target = np.array([recording.channel(n) for n in need])
             q = _solve_posture(limb, target)
             out.update(zip(wanted, q))

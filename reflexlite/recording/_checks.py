@@ -27,7 +27,7 @@ _FORBIDDEN_IN_NAMES = (",", '"', "'")
 
 
 def _checked_fields(time, motor, sensor, motor_names, sensor_names, metadata, units):
-    """A :class:`~reflexlite.recording.record.Recording`'s fields as it stores them (raising at the first bad).
+    """A :class:`~reflexlite.recording.Recording`'s fields as it stores them (raising at the first bad).
 
     Arrays come back as read-only float64 copies, names as tuples of str,
     ``metadata`` as a deep copy and ``units`` in channel order.

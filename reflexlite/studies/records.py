@@ -17,7 +17,6 @@ from dataclasses import replace
 import numpy as np
 
 from ..bodies.hip import HIP
-from ..expected.thesis import check_connectivity
 from ..experiments.reflex_test import reflex_test
 from ..experiments.run import learning_stage, run_experiment
 from ..protocol import reflex_stimulus
@@ -120,7 +119,7 @@ def outcome(config, seed, *, thresholds=(), reflex=True):
     record["thresholds"] = {}
     for t in thresholds:
         refit = config.learner(seed, threshold=t).fit(result.recording, rest_until=plan.rest_until)
-        check = check_connectivity(refit.Q_, config.muscle, refit.motor_names_, refit.sensor_names_)
+        check = result.expected.check(refit)
         record["thresholds"][str(float(t))] = check.to_dict()
     half = np.maximum(-learner.noise_min_, learner.noise_max_)
     record["bands"] = dict(zip(learner.sensor_names_, (half / learner.derivative_scale_).tolist()))
@@ -196,7 +195,7 @@ def rule_comparison(config, seed, *, delays=(), noise=()):
 
     _, plan, recording = learning_stage(config, seed)
     return {"seed": int(seed),
-            "conditions": compare_rules(recording, config.muscle, rest_until=plan.rest_until,
+            "conditions": compare_rules(recording, config.expected(), rest_until=plan.rest_until,
                                         seed=seed, delays=delays, noise=noise)}
 
 

@@ -3,7 +3,7 @@
 :func:`compare_rules` fits every rule of :data:`reflexlite.learning.learner.RULES`
 (each with its defaults) to a recording and to variants of it, and scores
 each fit against an expected sign table: the per-entry ``score`` and the
-strict check of :class:`~reflexlite.expected.thesis.ConnectivityCheck`, and the
+strict check of :meth:`~reflexlite.expected.table.ExpectedTable.check`, and the
 :func:`~reflexlite.expected.scores.selectivity` of what the rule thresholds (its
 ``C_``) and of its signed ``Q_``. The variants:
 
@@ -28,7 +28,7 @@ import numpy as np
 
 from .. import _validate as check
 from ..expected.scores import selectivity
-from ..expected.thesis import check_connectivity, expected_signs
+from ..expected.thesis import thesis_table
 from ..learning.learner import RULES, ConnectivityLearner, seeded_rule
 from ..recording.record import Recording
 
@@ -120,8 +120,9 @@ def fit_rule(recording, rule, *, rest_until, seed=0):
         return ConnectivityLearner(rule=chosen).fit(recording, rest_until=rest_until)
 
 
-def _scores(learner, want, muscle):
-    check_ = check_connectivity(learner.Q_, muscle, learner.motor_names_, learner.sensor_names_)
+def _scores(learner, expected):
+    check_ = expected.check(learner)
+    want = check_.expected
     return {
         "score": check_.score,
         "correct": check_.correct,
@@ -139,15 +140,17 @@ def _noise_rng(seed):
     return np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(3,)))
 
 
-def compare_rules(recording, muscle, *, rest_until, seed=0, delays=(), noise=()):
-    """Every rule on ``recording`` and its delayed and noisy variants, scored against ``muscle``'s table.
+def compare_rules(recording, expected, *, rest_until, seed=0, delays=(), noise=()):
+    """Every rule on ``recording`` and its delayed and noisy variants, scored against an expected table.
 
     Parameters
     ----------
     recording : Recording
         Rest (noise) phase, then the twitches.
-    muscle : {"hill", "eccerobot", "physiological"}
-        Whose expected table (:func:`~reflexlite.expected.thesis.expected_signs`).
+    expected : ExpectedTable, Prediction or str
+        The signs to score against (``.check(learner)``); a muscle-model
+        name (``"hill"``, ...) stands for the thesis's table of that muscle
+        (:func:`~reflexlite.expected.thesis.thesis_table`).
     rest_until : float
         End of the rest phase, s.
     seed : int
@@ -166,12 +169,12 @@ def compare_rules(recording, muscle, *, rest_until, seed=0, delays=(), noise=())
         ``false_connections``, ``selectivity`` (of ``C_``),
         ``signed_selectivity`` (of ``Q_``) and ``learned`` (the sign matrix).
     """
-    want = expected_signs(muscle, recording.motor_names, recording.sensor_names)
+    expected = thesis_table(expected) if isinstance(expected, str) else expected
     variants = {"as recorded": recording}
     variants.update({f"delay {int(d)}": delayed(recording, d) for d in delays})
     rng = _noise_rng(seed)
     variants.update({f"noise {float(x):g}": with_sensor_noise(recording, x, rng) for x in noise})
-    return {label: {rule: _scores(fit_rule(rec, rule, rest_until=rest_until, seed=seed), want, muscle)
+    return {label: {rule: _scores(fit_rule(rec, rule, rest_until=rest_until, seed=seed), expected)
                     for rule in RULES}
             for label, rec in variants.items()}
 
