@@ -94,7 +94,7 @@ def test_exp2_sweep(benchmark, method):
 
     def sweep():
         m = None if method is None else "DOP853"  # at its old tolerances (simulate.OTHER_TOLERANCES)
-        return [experiment_2(p, s, reflex=False, method=m).correct for p in ps for s in seeds]
+        return [experiment_2(s, p=p, test_reflexes=False, method=m).correct for p in ps for s in seeds]
 
     run(benchmark, sweep, rounds=2, runs=len(ps) * len(seeds), p=list(ps), seeds=list(seeds),
         simulated_s=len(ps) * len(seeds) * ProtocolParams().duration, method=_label(method))

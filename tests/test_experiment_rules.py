@@ -5,7 +5,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from reflexlite.experiments import EXPERIMENT_MUSCLES, ExperimentConfig, experiment_1, experiment_3
+from reflexlite.experiments import (
+    EXPERIMENT_MUSCLES,
+    ExperimentConfig,
+    experiment_1,
+    experiment_3,
+)
 from reflexlite.learning import HebbianRule
 from reflexlite.muscles import PhysiologicalParams
 from reflexlite.studies import loop_growth
@@ -38,7 +43,7 @@ def test_muscle_override():
         ExperimentConfig(muscle="mujoco")
     with pytest.raises(ValueError, match="muscle_params"):
         ExperimentConfig(muscle="hill", muscle_params=PhysiologicalParams())
-    result = experiment_3(seed=1, muscle="physiological", reflex=False)
+    result = experiment_3(seed=1, muscle="physiological", test_reflexes=False)
     d = result.to_dict()
     assert (d["muscle"], d["experiment_muscle"], d["muscle_override"]) == ("physiological", "eccerobot",
                                                                           "physiological")
@@ -57,5 +62,5 @@ def test_reflex_tests_with_the_physiological_muscle_run_and_settle(seed):
         assert 0.5 < commands[0] < 5.0
         assert loop_growth(commands) < 1.0, (muscle, commands[:8])
         largest = max(float(np.abs(w.command).max()) for w in test.windows)
-        assert largest < result.config.reflex_limit
+        assert largest < result.config.reflex.limit
         assert np.all(np.isfinite(test.recording.sensor))

@@ -11,6 +11,7 @@ from reflexlite.bodies.hip import BodyParams, LegParams
 from reflexlite.expected.thesis import thesis_table
 from reflexlite.experiments import (
     ExperimentConfig,
+    ReflexParams,
     ReflexTest,
     experiment_1,
     experiment_2,
@@ -39,12 +40,12 @@ def _assert_spec_signs(result):
 
 @pytest.mark.parametrize("seed", range(5))
 def test_experiment_1_reproduces_the_hill_sign_table(seed):
-    _assert_spec_signs(experiment_1(seed, reflex=False))
+    _assert_spec_signs(experiment_1(seed, test_reflexes=False))
 
 
 @pytest.mark.parametrize("seed", range(5))
 def test_experiment_3_reproduces_the_eccerobot_sign_table(seed):
-    result = experiment_3(seed, reflex=False)
+    result = experiment_3(seed, test_reflexes=False)
     _assert_spec_signs(result)
     # the extra connection of the non-back-drivable gearbox: F_RB -> M_RQ inhibitory
     q = result.learner.Q_
@@ -97,7 +98,7 @@ def _check_property(muscle, params, right, left, amplitude, seed):
         muscle_params=params,
         protocol=replace(SHORT, smt_amplitude=amplitude),
     )
-    result = run_experiment(config, seed, reflex=False)
+    result = run_experiment(config, seed, test_reflexes=False)
     assume(not result.learner.inactive_motors_)  # 16 random twitches can miss a muscle
     _assert_spec_signs(result)
 
@@ -165,7 +166,7 @@ def test_eccerobot_small_twitch_limitation():
         muscle_params=EccerobotParams(K=15761.0, D=368.0, pretension=0.266),
         protocol=replace(SHORT, smt_amplitude=1.1),
     )
-    result = run_experiment(config, 961, reflex=False)
+    result = run_experiment(config, 961, test_reflexes=False)
     learner = result.learner
     j = learner.sensor_names_.index("F_LQ")
     assert learner.noise_min_[j] > 0  # the band excludes 0: the force drifts
@@ -194,7 +195,7 @@ def test_eccerobot_pretension_limitation():
             muscle_params=EccerobotParams(K=15607.0, D=200.0, pretension=pretension),
             protocol=replace(SHORT, smt_amplitude=3.049927304094977),
         )
-        return run_experiment(config, 20984277, reflex=False)
+        return run_experiment(config, 20984277, test_reflexes=False)
 
     result = run(1.0)
     learner = result.learner
@@ -210,20 +211,20 @@ def test_eccerobot_pretension_limitation():
 
 def test_experiment_2_is_correct_without_perturbations():
     for seed in range(3):
-        result = experiment_2(0.0, seed, reflex=False)
+        result = experiment_2(seed, p=0.0, test_reflexes=False)
         assert result.plan.perturbations == ()
         _assert_spec_signs(result)
 
 
 def test_experiment_2_fails_for_most_seeds_at_p_one_half():
-    results = [experiment_2(0.5, seed, reflex=False) for seed in range(8)]
+    results = [experiment_2(seed, p=0.5, test_reflexes=False) for seed in range(8)]
     wrong = [r for r in results if not r.correct]
     assert len(wrong) >= 5, [r.check.to_dict() for r in results]
     assert all(r.plan.perturbations for r in results)
 
 
 def test_perturbations_leave_the_twitches_unchanged():
-    calm, busy = experiment_2(0.0, 3, reflex=False), experiment_2(0.5, 3, reflex=False)
+    calm, busy = experiment_2(3, p=0.0, test_reflexes=False), experiment_2(3, p=0.5, test_reflexes=False)
     assert calm.plan.twitches == busy.plan.twitches
 
 
@@ -241,7 +242,7 @@ def test_reflex_stretch_excites_the_quadriceps_and_inhibits_the_biceps(exp1):
     assert rq[0] > 0 > rb[0]
     assert rq[1] < rq[0]  # the first activation slows the stretch: the next one drops
     # the reflex really slows the stretch, compared with no controller at all
-    passive = simulate(exp1.config.model(), reflex_stimulus("RQ", amplitude=exp1.config.reflex_amplitude))
+    passive = simulate(exp1.config.model(), reflex_stimulus("RQ", amplitude=exp1.config.reflex.amplitude))
     assert exp1.reflex.recording.channel("L_RQ").max() < passive.channel("L_RQ").max()
 
 
@@ -290,8 +291,8 @@ def test_the_per_sample_reading_predicts_commands_proportional_to_the_sample_rat
     # same stimulus averaged over the same 0.25 s (10 samples at 40 Hz).
     runs = {}
     for rate, window in ((20.0, 5), (40.0, 10)):
-        config = ExperimentConfig(sample_rate=rate, max_lag=int(rate / 4), reflex_muscles=("RQ",))
-        result = run_experiment(config, 0, reflex=False)
+        config = ExperimentConfig(sample_rate=rate, max_lag=int(rate / 4), reflex=ReflexParams(muscles=("RQ",)))
+        result = run_experiment(config, 0, test_reflexes=False)
         assert result.correct
         controller = ReflexController(result.learner, window=window)
         assert controller.unit_factor_ == pytest.approx(rate)
@@ -306,7 +307,7 @@ def test_the_per_sample_reading_predicts_commands_proportional_to_the_sample_rat
 
 
 def test_experiments_are_deterministic():
-    a, b = experiment_2(0.3, 11, reflex=False), experiment_2(0.3, 11, reflex=False)
+    a, b = experiment_2(11, p=0.3, test_reflexes=False), experiment_2(11, p=0.3, test_reflexes=False)
     np.testing.assert_array_equal(a.recording.sensor, b.recording.sensor)
     np.testing.assert_array_equal(a.learner.Q_, b.learner.Q_)
     assert a.plan.perturbations == b.plan.perturbations
@@ -327,19 +328,21 @@ def test_bad_experiment_configs_are_rejected():
     with pytest.raises(ValueError, match="muscle_params"):
         ExperimentConfig(muscle="hill", muscle_params=EccerobotParams())
     with pytest.raises(ValueError, match="p must lie"):
-        experiment_2(1.5)
+        experiment_2(p=1.5)
     with pytest.raises(ValueError, match="seed"):
         experiment_1(-1)
     with pytest.raises(ValueError, match="body"):
         ExperimentConfig(body="x")
     with pytest.raises(ValueError, match="muscle_params"):
         ExperimentConfig(muscle_params="hill")
-    with pytest.raises(ValueError, match="reflex_muscles"):
-        ExperimentConfig(reflex_muscles=("RQ", "RE2"))
-    with pytest.raises(ValueError, match="reflex_muscles"):
-        ExperimentConfig(reflex_muscles=())
-    with pytest.raises(ValueError, match="reflex_q_units"):
-        ExperimentConfig(reflex_q_units="si-ish")
+    with pytest.raises(ValueError, match="reflex.muscles must be one of .*, got 'RE2'"):
+        ExperimentConfig(reflex=ReflexParams(muscles=("RQ", "RE2")))
+    with pytest.raises(ValueError, match="muscles must name at least one leg muscle"):
+        ExperimentConfig(reflex=ReflexParams(muscles=()))
+    with pytest.raises(ValueError, match="q_units"):
+        ExperimentConfig(reflex=ReflexParams(q_units="si-ish"))
+    with pytest.raises(ValueError, match="reflex must be a ReflexParams, got bool"):
+        ExperimentConfig(reflex=False)
     with pytest.raises(ValueError, match="threshold"):
         ExperimentConfig(threshold=-0.1)
     with pytest.raises(ValueError, match=r"method must be one of \[.*'odeint'.*\], got 'Euler'"):

@@ -169,8 +169,8 @@ def test_experiment_check_is_the_same_on_every_path():
     from reflexlite.experiments import experiment_1
 
     protocol = ProtocolParams(n_smt=8)
-    ref = experiment_1(seed=0, reflex=False, protocol=protocol, method="DOP853")
-    fast = experiment_1(seed=0, reflex=False, protocol=protocol)
+    ref = experiment_1(seed=0, test_reflexes=False, protocol=protocol, method="DOP853")
+    fast = experiment_1(seed=0, test_reflexes=False, protocol=protocol)
     np.testing.assert_array_equal(np.sign(ref.learner.Q_), np.sign(fast.learner.Q_))
     assert ref.correct == fast.correct
 

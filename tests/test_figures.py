@@ -10,7 +10,7 @@ from reflexlite.experiments import experiment_1, experiment_3
 
 @pytest.fixture(scope="module")
 def runs():
-    return experiment_1(0), experiment_3(0, reflex=False)
+    return experiment_1(0), experiment_3(0, test_reflexes=False)
 
 
 def _drawn(fig):

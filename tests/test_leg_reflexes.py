@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from reflexlite.cli import main
-from reflexlite.experiments import ExperimentConfig, experiment_1
+from reflexlite.experiments import ExperimentConfig, ReflexParams, experiment_1
 from reflexlite.sweep.parameters import experiment_config
 
 
@@ -85,8 +85,8 @@ def test_the_body_is_a_config_field_and_a_sweep_axis():
     assert config.expected().basis == "prediction" and ExperimentConfig().expected().basis == "thesis"
     with pytest.raises(ValueError, match="body must be one of"):
         experiment_config({"body": "knee"})
-    with pytest.raises(ValueError, match="reflex_muscles"):
-        ExperimentConfig(body="leg", reflex_muscles=("RQ",))
+    with pytest.raises(ValueError, match="reflex.muscles"):
+        ExperimentConfig(body="leg", reflex=ReflexParams(muscles=("RQ",)))
 
 
 def test_a_bad_body_name_exits_2_with_one_line(tmp_path, capsys):

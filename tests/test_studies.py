@@ -2,11 +2,11 @@
 
 import pytest
 
-from reflexlite.experiments import ExperimentConfig, experiment_1
+from reflexlite.experiments import ExperimentConfig, ReflexParams, experiment_1
 from reflexlite.protocol import ProtocolParams
 from reflexlite.studies import gain_scan, outcome, run_study, twitch_response
 
-FAST = ExperimentConfig(protocol=ProtocolParams(n_smt=8, smt_wait=10.0, noise_step=0.5), reflex_muscles=("RQ",))
+FAST = ExperimentConfig(protocol=ProtocolParams(n_smt=8, smt_wait=10.0, noise_step=0.5), reflex=ReflexParams(muscles=("RQ",)))
 
 
 def test_pool_and_serial_give_identical_records_and_the_cache_is_reused(tmp_path):
@@ -29,7 +29,7 @@ def test_a_threshold_refit_is_checked_against_the_experiments_own_table():
     # the leg's table is its prediction: the refit at another threshold is checked against it too
     # (it was checked against the thesis's hip table and raised: 'M_RHF' is not one of the motors)
     config = ExperimentConfig(body="leg", protocol=ProtocolParams(n_smt=12))
-    record = outcome(config, 0, thresholds=(0.05,), reflex=False)
+    record = outcome(config, 0, thresholds=(0.05,), test_reflexes=False)
     refit = record["thresholds"]["0.05"]
     assert refit["basis"] == "prediction" and record["basis"] == "prediction"
     assert refit["expected"] == record["expected"] and refit["either"] == record["either"]
@@ -38,7 +38,7 @@ def test_a_threshold_refit_is_checked_against_the_experiments_own_table():
 
 
 def test_twitch_response_matches_figures_6_and_7():
-    result = experiment_1(0, reflex=False)
+    result = experiment_1(0, test_reflexes=False)
     for muscle in ("RQ", "RB", "LQ", "LB"):
         r = twitch_response(result.recording, result.plan.twitches, muscle)
         assert r["own_force"] > 50 * r["antagonist_force"]
@@ -62,18 +62,18 @@ def test_bad_study_input():
 
 
 def test_a_corrupt_cache_file_is_recomputed_with_a_warning(tmp_path):
-    first = run_study(FAST, [0], cache=tmp_path, workers=1, reflex=False)
+    first = run_study(FAST, [0], cache=tmp_path, workers=1, test_reflexes=False)
     (path,) = tmp_path.glob("*.json")
     path.write_text('{"seed": 0, "corr')
     with pytest.warns(RuntimeWarning, match="is not valid JSON; computing it again"):
-        again = run_study(FAST, [0], cache=tmp_path, workers=1, reflex=False)
+        again = run_study(FAST, [0], cache=tmp_path, workers=1, test_reflexes=False)
     assert again == first and list(again[0]) == list(first[0])  # same record, same key order
 
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_an_error_in_a_run_is_raised(tmp_path, workers):
     with pytest.raises(ValueError, match="threshold must lie in"):
-        run_study(FAST, [0, 1], cache=tmp_path, workers=workers, reflex=False, thresholds=(5.0,))
+        run_study(FAST, [0, 1], cache=tmp_path, workers=workers, test_reflexes=False, thresholds=(5.0,))
     assert not list(tmp_path.glob("*.json"))
     with pytest.raises(ValueError, match="seeds"):
         run_study(FAST, [1.5])

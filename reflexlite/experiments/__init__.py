@@ -7,7 +7,7 @@
 """
 
 from .config import ExperimentConfig
-from .reflex_test import ReflexTest, reflex_test
+from .reflex_test import ReflexParams, ReflexTest, reflex_test
 from .run import (
     EXPERIMENT_MUSCLES,
     EXPERIMENTS,
@@ -26,6 +26,7 @@ __all__ = [
     "TWITCHES_PER_MUSCLE",
     "ExperimentConfig",
     "ExperimentResult",
+    "ReflexParams",
     "ReflexTest",
     "experiment_1",
     "experiment_2",

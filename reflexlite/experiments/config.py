@@ -2,11 +2,13 @@
 
 :class:`ExperimentConfig` is a frozen record that checks its values on
 construction and builds what a run needs from them: the body, the model,
-the learner, the body's predicted table. :mod:`reflexlite.experiments.run` runs
-it (:func:`~reflexlite.experiments.run.run_experiment`, which imports it: the
-record's public home stays ``reflexlite.experiments.run``). A sweep's axes are its
-scalar fields but the reflex test's (:mod:`reflexlite.sweep.parameters`); an
-axis's ``--help`` line is the first sentence of the field's entry below.
+the learner, the expected table. Its nested records are the learning
+stage's protocol (:class:`~reflexlite.protocol.ProtocolParams`) and the
+reflex test's settings (:class:`~reflexlite.experiments.reflex_test.ReflexParams`);
+:func:`~reflexlite.experiments.run.run_experiment` runs it. A sweep's axes
+are its scalar fields and the protocol's (:mod:`reflexlite.sweep.parameters`;
+a sweep runs the learning stage alone); an axis's ``--help`` line is the
+first sentence of the field's entry below.
 """
 
 from __future__ import annotations
@@ -22,11 +24,8 @@ from ..learning.learner import RULES, ConnectivityLearner, seeded_rule
 from ..model import BodyModel
 from ..muscles import MUSCLE_MODELS, muscle_params
 from ..protocol import ProtocolParams
-from ..reflex import Q_UNITS
 from ..simulation.integrators import METHODS
-
-#: Field metadata of the ExperimentConfig fields that only the reflex test reads.
-_REFLEX_STAGE = {"stage": "reflex"}
+from .reflex_test import ReflexParams
 
 
 @dataclass(frozen=True)
@@ -64,36 +63,10 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
         Leg-muscle parameters; ``None`` means the defaults of ``muscle``
         (the physiological muscle fitted to its paths,
         ``fit_to_path=True``, on a body other than the hip).
-    reflex_muscles : tuple of str or None
-        Leg muscles the reflex test stretches, one test each (the thesis,
-        4.4: "contracting each one of the external muscles"); default
-        (``None``) every leg muscle of the body. The first is the one of
-        Figure 9 (:attr:`~reflexlite.experiments.run.ExperimentResult.reflex`).
-    reflex_amplitude : float
-        Activation of the external muscle in the reflex test (default: the
-        twitch amplitude).
-    reflex_gain : float
-        Extra factor on eq. 10's commands (default 1, for both muscle
-        models). The commands' scale is set by ``reflex_q_units``. With
-        ECCEROBOT actuators the closed loop's commands grow at gain 1 for any
-        ``amps_per_activation``; it settles only below a gain of a few
-        hundredths (the book's Experiment 3).
-    reflex_q_units : {"per-sample", "si"}
-        Reading of the units of eq. 9 in the controller (see
-        :mod:`reflexlite.reflex`): ``"per-sample"`` (default) multiplies the
-        learned Q by the recording's sample rate, which reproduces the
-        thesis's Figure 9 command (about 2) and its 0.25 force ablation;
-        ``"si"`` uses Q as learned.
-    reflex_idle_reset : bool
-        Let the controller fall idle after a quiet window (not in the
-        thesis; default False).
-    reflex_limit : float or None
-        Largest command magnitude the reflex controller sends (default 10,
-        five times a twitch's activation; ``None``: no limit). The thesis
-        has none. It never acts in the Hill tests (their commands stay near
-        2); for the ECCEROBOT actuator it stands for the drive's current
-        limit and keeps its growing reflex loop bounded (without it some
-        seeds' reflex tests take the integrator minutes).
+    reflex : ReflexParams
+        Settings of the reflex test: the stretched muscles, the stretch, the
+        controller's gain, units and limit
+        (:class:`~reflexlite.experiments.reflex_test.ReflexParams`).
     method : str or None
         Integration method of :func:`reflexlite.simulation.simulate.simulate`, a key of
         :data:`reflexlite.simulation.integrators.METHODS` (``None``: the simulator's
@@ -108,14 +81,7 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
     sample_rate: float = 20.0
     body: str | BodyParams | PlanarBody = "hip"
     muscle_params: object = None
-    # Fields that only the reflex test reads carry metadata={"stage": "reflex"} (a sweep, which runs
-    # the learning stage alone, leaves them out of its axes).
-    reflex_muscles: tuple | None = field(default=None, metadata=_REFLEX_STAGE)
-    reflex_amplitude: float = field(default=2.0, metadata=_REFLEX_STAGE)
-    reflex_gain: float = field(default=1.0, metadata=_REFLEX_STAGE)
-    reflex_q_units: str = field(default="per-sample", metadata=_REFLEX_STAGE)
-    reflex_idle_reset: bool = field(default=False, metadata=_REFLEX_STAGE)
-    reflex_limit: float | None = field(default=10.0, metadata=_REFLEX_STAGE)
+    reflex: ReflexParams = field(default_factory=ReflexParams)
     method: str | None = None
 
     def __post_init__(self):
@@ -137,25 +103,15 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
             set_(self, "threshold", threshold)
         if self.max_lag is not None:
             set_(self, "max_lag", max_lag)
-        if self.reflex_muscles is not None:
-            muscles = self.reflex_muscles
-            muscles = (muscles,) if isinstance(muscles, str) else tuple(muscles)
-            if not muscles:
-                raise ValueError("reflex_muscles must name at least one leg muscle")
-            for m in muscles:
-                check.choice("reflex_muscles", m, set(self.names().leg))
-            set_(self, "reflex_muscles", muscles)
+        if not isinstance(self.reflex, ReflexParams):
+            raise ValueError(f"reflex must be a ReflexParams, got {type(self.reflex).__name__}")
+        for m in self.reflex.muscles or ():
+            check.choice("reflex.muscles", m, set(self.names().leg))
         if self.muscle_params is not None and self.muscle_params.name != self.muscle:
             raise ValueError(
                 f"muscle_params is a {self.muscle_params.name} record but muscle is {self.muscle!r}"
             )
         set_(self, "sample_rate", check.positive("sample_rate", self.sample_rate))
-        set_(self, "reflex_amplitude", check.positive("reflex_amplitude", self.reflex_amplitude))
-        set_(self, "reflex_gain", check.positive("reflex_gain", self.reflex_gain))
-        check.choice("reflex_q_units", self.reflex_q_units, Q_UNITS)
-        set_(self, "reflex_idle_reset", bool(self.reflex_idle_reset))
-        if self.reflex_limit is not None:
-            set_(self, "reflex_limit", check.positive("reflex_limit", self.reflex_limit))
         if self.method is not None:
             check.choice("method", self.method, set(METHODS))
 
@@ -211,14 +167,14 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
         return BodyModel(self.body, self.leg_muscle_params())
 
     def stretched_muscles(self):
-        """The leg muscles the reflex test stretches (``reflex_muscles``, default every leg muscle).
+        """The leg muscles the reflex test stretches (``reflex.muscles``, default every leg muscle).
 
         Returns
         -------
         tuple of str
             Their names, in the order of the tests.
         """
-        return self.names().leg if self.reflex_muscles is None else self.reflex_muscles
+        return self.names().leg if self.reflex.muscles is None else self.reflex.muscles
 
     def expected(self):
         """Which signs the learner should find: the thesis's table on the hip, else the body's prediction.

@@ -13,12 +13,79 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _validate as check
 from ..bodies.hip import HIP
 from ..channels import Channels
 from ..protocol import reflex_stimulus
 from ..recording.record import Recording
-from ..reflex import ReflexController
+from ..reflex import Q_UNITS, ReflexController
 from ..simulation.simulate import simulate
+
+
+@dataclass(frozen=True)
+class ReflexParams:  # dataclass fields: numpydoc ignore=PR02
+    """Settings of the reflex test (an immutable, validated record, like ``ProtocolParams``).
+
+    Parameters
+    ----------
+    muscles : tuple of str or None
+        Leg muscles the test stretches, one test each (the thesis, 4.4:
+        "contracting each one of the external muscles"); default (``None``)
+        every leg muscle of the body. The first is the one of Figure 9
+        (:attr:`~reflexlite.experiments.run.ExperimentResult.reflex`).
+    amplitude : float
+        Activation of the external muscle that stretches it (default: the
+        twitch amplitude, 2).
+    gain : float
+        Extra factor on eq. 10's commands (default 1, for both muscle
+        models). The commands' scale is set by ``q_units``. With ECCEROBOT
+        actuators the closed loop's commands grow at gain 1 for any
+        ``amps_per_activation``; it settles only below a gain of a few
+        hundredths (the book's Experiment 3).
+    q_units : {"per-sample", "si"}
+        Reading of the units of eq. 9 in the controller (see
+        :mod:`reflexlite.reflex`): ``"per-sample"`` (default) multiplies the
+        learned Q by the recording's sample rate, which reproduces the
+        thesis's Figure 9 command (about 2) and its 0.25 force ablation;
+        ``"si"`` uses Q as learned.
+    idle_reset : bool
+        Let the controller fall idle after a quiet window (not in the
+        thesis; default False).
+    limit : float or None
+        Largest command magnitude the reflex controller sends (default 10,
+        five times a twitch's activation; ``None``: no limit). The thesis has
+        none. It never acts in the Hill tests (their commands stay near 2);
+        for the ECCEROBOT actuator it stands for the drive's current limit
+        and keeps its growing reflex loop bounded (without it some seeds'
+        reflex tests take the integrator minutes).
+
+    Raises
+    ------
+    ValueError
+        Naming the first invalid field (which muscles a body has is checked
+        by :class:`~reflexlite.experiments.config.ExperimentConfig`).
+    """
+
+    muscles: tuple | None = None
+    amplitude: float = 2.0
+    gain: float = 1.0
+    q_units: str = "per-sample"
+    idle_reset: bool = False
+    limit: float | None = 10.0
+
+    def __post_init__(self):
+        set_ = object.__setattr__  # the checked values are stored: numpy scalars as Python ones
+        if self.muscles is not None:
+            muscles = (self.muscles,) if isinstance(self.muscles, str) else tuple(self.muscles)
+            if not muscles or not all(isinstance(m, str) for m in muscles):
+                raise ValueError(f"muscles must name at least one leg muscle, got {self.muscles!r}")
+            set_(self, "muscles", muscles)
+        set_(self, "amplitude", check.positive("amplitude", self.amplitude))
+        set_(self, "gain", check.positive("gain", self.gain))
+        check.choice("q_units", self.q_units, Q_UNITS)
+        set_(self, "idle_reset", bool(self.idle_reset))
+        if self.limit is not None:
+            set_(self, "limit", check.positive("limit", self.limit))
 
 
 @dataclass(frozen=True, eq=False)
@@ -198,7 +265,7 @@ def reflex_test(model, learner, config, muscle=None):
     learner : ConnectivityLearner
         The fitted learner whose reflexes close the loop.
     config : ExperimentConfig
-        The reflex-test settings (amplitude, gain, units, limit, method).
+        Its ``reflex`` settings (:class:`ReflexParams`), sample rate and method.
     muscle : str, optional
         The leg muscle to stretch; default the first of ``config.stretched_muscles()``.
 
@@ -209,13 +276,14 @@ def reflex_test(model, learner, config, muscle=None):
     """
     muscle = config.stretched_muscles()[0] if muscle is None else muscle
     start, duration = 0.5, 3.0
-    schedule = reflex_stimulus(muscle, amplitude=config.reflex_amplitude, start=start, duration=duration,
+    settings = config.reflex
+    schedule = reflex_stimulus(muscle, amplitude=settings.amplitude, start=start, duration=duration,
                                names=model.names)
     runs, logs = [], []
     for use_force in (True, False):
         controller = ReflexController(learner, config.sample_rate, use_force=use_force,
-                                      gain=config.reflex_gain, q_units=config.reflex_q_units,
-                                      idle_reset=config.reflex_idle_reset, limit=config.reflex_limit,
+                                      gain=settings.gain, q_units=settings.q_units,
+                                      idle_reset=settings.idle_reset, limit=settings.limit,
                                       sensor_names=model.names.sensor_names,
                                       motor_names=model.names.motor_names)
         runs.append(simulate(model, schedule, sample_rate=config.sample_rate, method=config.method,

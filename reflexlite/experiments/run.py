@@ -140,7 +140,7 @@ def learning_stage(config, seed):
     return model, plan, simulate(model, plan.schedule, sample_rate=config.sample_rate, method=config.method)
 
 
-def run_experiment(config=None, seed=0, *, name="experiment", reflex=True):
+def run_experiment(config=None, seed=0, *, name="experiment", test_reflexes=True):
     """Run the learning stage, fit the learner, check it and (optionally) test the reflexes.
 
     Parameters
@@ -150,8 +150,8 @@ def run_experiment(config=None, seed=0, *, name="experiment", reflex=True):
         Seed of every random draw.
     name : str
         Label stored in the result.
-    reflex : bool
-        Run the reflex test (two short closed-loop simulations).
+    test_reflexes : bool
+        Run the reflex tests (two short closed-loop simulations per stretched muscle).
 
     Returns
     -------
@@ -163,13 +163,14 @@ def run_experiment(config=None, seed=0, *, name="experiment", reflex=True):
     model, plan, recording = learning_stage(config, seed)
     learner = config.learner(seed).fit(recording, rest_until=plan.rest_until)
     expected = config.expected()
-    if reflex and config.rule != "thesis":
+    if test_reflexes and config.rule != "thesis":
         # measured on Experiment 1 (Hill, seed 0): first commands 55 (differential), 5.6 (hebbian),
         # 1.9 (thesis)
         warnings.warn(f"reflex test with the {config.rule} rule: eq. 10's gain is read for eq. 9's units "
                       f"(the thesis rule); this rule's Q is on another scale, so the commands are not the "
-                      f"thesis's (set reflex_gain)", RuntimeWarning, stacklevel=2)
-    tests = {m: reflex_test(model, learner, config, m) for m in config.stretched_muscles()} if reflex else {}
+                      f"thesis's (set reflex=ReflexParams(gain=...))", RuntimeWarning, stacklevel=2)
+    muscles = config.stretched_muscles() if test_reflexes else ()
+    tests = {m: reflex_test(model, learner, config, m) for m in muscles}
     return ExperimentResult(name, config, int(seed), plan, recording, learner, expected,
                             expected.check(learner), tests)
 
@@ -195,7 +196,7 @@ def _config(name, p=0.0, **overrides):
     return ExperimentConfig(muscle=muscle, protocol=protocol, **overrides)
 
 
-def experiment_1(seed=0, *, reflex=True, **overrides):
+def experiment_1(seed=0, *, test_reflexes=True, **overrides):
     """Experiment 1: Hill muscles, no perturbations (thesis section 4.4).
 
     ``overrides`` are :class:`ExperimentConfig` fields: ``muscle`` runs it on
@@ -210,7 +211,7 @@ def experiment_1(seed=0, *, reflex=True, **overrides):
     seed : int
         Seed of every random draw (twitch schedule, the Hebbian rule's
         initial weights).
-    reflex : bool
+    test_reflexes : bool
         Run the reflex tests after learning (False: learning only).
     **overrides
         :class:`ExperimentConfig` fields to change (e.g. ``muscle``, ``rule``, ``body``).
@@ -221,10 +222,11 @@ def experiment_1(seed=0, *, reflex=True, **overrides):
         The recording, the fitted learner, the connectivity check and the
         reflex tests.
     """
-    return run_experiment(_config("experiment_1", **overrides), seed, name="experiment_1", reflex=reflex)
+    config = _config("experiment_1", **overrides)
+    return run_experiment(config, seed, name="experiment_1", test_reflexes=test_reflexes)
 
 
-def experiment_2(p=0.2, seed=0, *, reflex=True, **overrides):
+def experiment_2(seed=0, *, p=0.2, test_reflexes=True, **overrides):
     """Experiment 2: Experiment 1 with perturbations of probability ``p`` per slot (section 4.5).
 
     ``p`` replaces the ``perturbation_probability`` of the protocol, given
@@ -232,14 +234,14 @@ def experiment_2(p=0.2, seed=0, *, reflex=True, **overrides):
 
     Parameters
     ----------
+    seed : int
+        Seed of every random draw (twitch schedule, perturbations, the
+        Hebbian rule's initial weights).
     p : float
         Probability of a perturbation per twitch slot, in ``[0, 1]`` (the
         thesis sweeps 0 to 1 in steps of 0.05; its Figure 10 is at 0.2, the
         default).
-    seed : int
-        Seed of every random draw (twitch schedule, perturbations, the
-        Hebbian rule's initial weights).
-    reflex : bool
+    test_reflexes : bool
         Run the reflex tests after learning (False: learning only).
     **overrides
         :class:`ExperimentConfig` fields to change, as for :func:`experiment_1`.
@@ -256,17 +258,18 @@ def experiment_2(p=0.2, seed=0, *, reflex=True, **overrides):
         If ``p`` is not a number in ``[0, 1]``, or an override has an invalid value.
     """
     check.in_range("p", p, 0.0, 1.0)
-    return run_experiment(_config("experiment_2", p=p, **overrides), seed, name="experiment_2", reflex=reflex)
+    config = _config("experiment_2", p=p, **overrides)
+    return run_experiment(config, seed, name="experiment_2", test_reflexes=test_reflexes)
 
 
-def experiment_3(seed=0, *, reflex=True, **overrides):
+def experiment_3(seed=0, *, test_reflexes=True, **overrides):
     """Experiment 3: ECCEROBOT actuators, no perturbations (section 4.6).
 
     Parameters
     ----------
     seed : int
         Seed of every random draw.
-    reflex : bool
+    test_reflexes : bool
         Run the reflex tests after learning (False: learning only).
     **overrides
         :class:`ExperimentConfig` fields to change, as for :func:`experiment_1`
@@ -277,7 +280,8 @@ def experiment_3(seed=0, *, reflex=True, **overrides):
     ExperimentResult
         As for :func:`experiment_1`.
     """
-    return run_experiment(_config("experiment_3", **overrides), seed, name="experiment_3", reflex=reflex)
+    config = _config("experiment_3", **overrides)
+    return run_experiment(config, seed, name="experiment_3", test_reflexes=test_reflexes)
 
 
 #: Experiment functions by number, for the command line.

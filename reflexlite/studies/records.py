@@ -70,7 +70,7 @@ def twitch_response(recording, twitches, muscle, *, force_window=4.0, length_win
 def _reflex_record(test, model, config):
     muscle, names = test.stretched, model.names
     rec = test.recording
-    passive = simulate(model, reflex_stimulus(muscle, amplitude=config.reflex_amplitude),
+    passive = simulate(model, reflex_stimulus(muscle, amplitude=config.reflex.amplitude),
                        sample_rate=config.sample_rate, method=config.method)
     length = names.length(muscle)
     out = test.to_dict()
@@ -80,7 +80,7 @@ def _reflex_record(test, model, config):
         passive_stretch_cm=float(100 * (passive.channel(length).max() - passive.channel(length)[0])),
         max_abs_command=_largest_command(test),
     )
-    out["limit_reached"] = config.reflex_limit is not None and out["max_abs_command"] > config.reflex_limit
+    out["limit_reached"] = config.reflex.limit is not None and out["max_abs_command"] > config.reflex.limit
     return out
 
 
@@ -89,7 +89,11 @@ def _largest_command(test):
     return max((float(np.abs(w.command).max()) for w in test.windows), default=0.0)
 
 
-def outcome(config, seed, *, thresholds=(), reflex=True):
+def _with_gain(config, gain):
+    return replace(config, reflex=replace(config.reflex, gain=gain))
+
+
+def outcome(config, seed, *, thresholds=(), test_reflexes=True):
     """Run one experiment and return its JSON-ready record.
 
     Parameters
@@ -99,8 +103,8 @@ def outcome(config, seed, *, thresholds=(), reflex=True):
     thresholds : sequence of float
         Extra learner thresholds T: the same recording is refitted at each
         and checked (``record["thresholds"][str(T)]``).
-    reflex : bool
-        Run the reflex tests of ``config.reflex_muscles``.
+    test_reflexes : bool
+        Run the reflex tests of ``config.reflex.muscles``.
 
     Returns
     -------
@@ -113,7 +117,7 @@ def outcome(config, seed, *, thresholds=(), reflex=True):
         the stretch in cm with and without reflexes, the largest eq. 10
         command of any motor and whether it reached the controller's limit).
     """
-    result = run_experiment(config, seed, reflex=reflex)
+    result = run_experiment(config, seed, test_reflexes=test_reflexes)
     learner, plan = result.learner, result.plan
     record = {"seed": int(seed), **result.check.to_dict()}
     record["thresholds"] = {}
@@ -140,7 +144,7 @@ def gain_scan(config, seed, *, gains, muscle="RQ", n_commands=8):
     seed : int
         Seed of the learning stage.
     gains : sequence of float
-        The reflex gains to test (``reflex_gain``).
+        The reflex gains to test (``reflex.gain``).
     muscle : str
         The stretched leg muscle.
     n_commands : int
@@ -153,11 +157,11 @@ def gain_scan(config, seed, *, gains, muscle="RQ", n_commands=8):
         ``n_commands`` commands of the stretched muscle and of its
         antagonist, and the largest command magnitude of the whole test.
     """
-    result = run_experiment(config, seed, reflex=False)
+    result = run_experiment(config, seed, test_reflexes=False)
     model = config.model()
     out = {"seed": int(seed), "correct": result.check.correct, "gains": []}
     for g in gains:
-        test = reflex_test(model, result.learner, replace(config, reflex_gain=float(g)), muscle)
+        test = reflex_test(model, result.learner, _with_gain(config, float(g)), muscle)
         out["gains"].append({
             "gain": float(g),
             "commands": list(test.commands()[:n_commands]),
@@ -233,14 +237,14 @@ def first_reflexes(config, seed, *, muscles=HIP.leg, matched=()):
     from .rules_compared import first_window, fit_rule
 
     model, plan, recording = learning_stage(config, seed)
-    stretches = {m: simulate(model, reflex_stimulus(m, amplitude=config.reflex_amplitude),
+    stretches = {m: simulate(model, reflex_stimulus(m, amplitude=config.reflex.amplitude),
                              sample_rate=config.sample_rate, method=config.method) for m in muscles}
     out = {}
     for rule in RULES:
         learner = fit_rule(recording, rule, rest_until=plan.rest_until, seed=seed)
         out[rule] = {}
         for m, stretch in stretches.items():
-            w = first_window(learner, stretch, q_units=config.reflex_q_units)
+            w = first_window(learner, stretch, q_units=config.reflex.q_units)
             if w is None:
                 out[rule][m] = None
                 continue
@@ -249,7 +253,7 @@ def first_reflexes(config, seed, *, muscles=HIP.leg, matched=()):
             out[rule][m] = {"command": float(w.command[i]), "antagonist": float(w.command[k]),
                             "force_part": float(w.force_part[i]), "length_part": float(w.length_part[i])}
             if m in matched:
-                gain = config.reflex_gain * out["thesis"][m]["command"] / out[rule][m]["command"]
-                test = reflex_test(model, learner, replace(config, reflex_gain=gain), m)
+                gain = config.reflex.gain * out["thesis"][m]["command"] / out[rule][m]["command"]
+                test = reflex_test(model, learner, _with_gain(config, gain), m)
                 out[rule][m].update(gain=gain, test=test.to_dict())
     return {"seed": int(seed), "rules": out}

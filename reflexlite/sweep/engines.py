@@ -32,7 +32,7 @@ CONNECT_TIMEOUT = 10
 
 def _run_one(params, seed):
     """Run one learning stage and return its :class:`~reflexlite.expected.thesis.ConnectivityCheck`."""
-    result = run_experiment(experiment_config(params), seed, name=EXPERIMENT, reflex=False)
+    result = run_experiment(experiment_config(params), seed, name=EXPERIMENT, test_reflexes=False)
     return result.check
 
 

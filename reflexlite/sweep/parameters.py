@@ -1,12 +1,12 @@
 """Sweep axes: the scalar fields of the experiment's parameter records.
 
-Every field of :class:`~reflexlite.experiments.run.ExperimentConfig` and of its
-``protocol``, :class:`~reflexlite.protocol.ProtocolParams`, whose type is a
+Every field of :class:`~reflexlite.experiments.config.ExperimentConfig` and of
+its ``protocol``, :class:`~reflexlite.protocol.ProtocolParams`, whose type is a
 number, a string or a bool (optionally ``None``) is an axis, named as the
 field (:data:`ALIASES` lists the two short spellings, ``p`` and
-``placement``), except the fields that only the reflex test reads (marked
-``metadata={"stage": "reflex"}`` in the record): a sweep run is a learning
-stage and its check. A field added to either record is an axis at once.
+``placement``). The reflex test's settings (``ExperimentConfig.reflex``) are
+not: a sweep run is a learning stage and its check. A field added to either
+record is an axis at once.
 
 A grid point, ``{axis name: value}``, becomes a configuration by
 :func:`experiment_config` (``dataclasses.replace`` on the defaults, so the
@@ -146,7 +146,7 @@ def _axes():
         hints, docs = typing.get_type_hints(record), _doc_of(record)
         for f in dataclasses.fields(record):
             kind = _kind(hints[f.name])
-            if kind is None or f.metadata.get("stage") == "reflex":
+            if kind is None:
                 continue
             name = ALIASES.get(f.name, f.name)
             if name in found:
