@@ -7,15 +7,9 @@ from reflexlite.bodies import PELVIS, MusclePath, PlanarBody, leg_body, leg_limb
 from reflexlite.bodies.leg import LEG_PATHS
 from reflexlite.model import BodyModel
 from reflexlite.muscles import HillParams
+from reflexlite.protocol import cycled_schedule, twitch_order
 from reflexlite.simulation.schedule import Schedule
-from reflexlite.studies.morphology import (
-    cycled_schedule,
-    join_runs,
-    morphology_change,
-    settled_after,
-    twitch_order,
-    window_start,
-)
+from reflexlite.studies.morphology import join_runs, morphology_change, settled_after, window_start
 
 #: The rectus femoris's origin moved from in front of the hip to behind it: a hip extensor now.
 RF_BEHIND = dict(LEG_PATHS, RF=MusclePath(((PELVIS, (-0.05, 0.05)), ("thigh", (0.05, 0.38)),
@@ -36,7 +30,8 @@ def test_twitch_order_cycles_through_every_muscle():
 
 def test_cycled_schedule_twitches_each_muscle_once_per_cycle():
     model = BodyModel(leg_body(), HillParams())
-    schedule, rest_until, order = cycled_schedule(model.names, 2, seed=4)
+    plan = cycled_schedule(model.names, 2, seed=4)
+    schedule, rest_until, order = plan.schedule, plan.rest_until, [m for _, m in plan.twitches]
     assert rest_until == 20.0 and sorted(order) == sorted(model.names.leg * 2)
     assert schedule.duration == pytest.approx(40.0 + 24 * 20.5)
     onsets = [t for t in np.arange(40.0, schedule.duration, 20.5)]
@@ -59,7 +54,7 @@ def test_settled_after():
 
 def test_joined_runs_continue_the_state_and_equal_one_run_without_a_change():
     model = one_leg()
-    first, _, _ = cycled_schedule(model.names, 1, seed=0)
+    first = cycled_schedule(model.names, 1, seed=0).schedule
     second = Schedule.constant(10.0, {"RHF": 0.0}, model.names.actuators).then(
         Schedule.constant(0.5, {"RKE": 2.0}, model.names.actuators)).then(
         Schedule.constant(9.5, {}, model.names.actuators))

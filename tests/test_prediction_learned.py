@@ -8,7 +8,7 @@ muscles: any mix of one- and two-joint muscles), its hip damping drawn from
 damping in :mod:`reflexlite.bodies.leg`), and a seed. It is simulated with
 the Hill muscle through the protocol's noise phase and two cycles of
 twitches (every muscle twitched twice, 20 s apart, in a seeded random
-order: :func:`reflexlite.studies.morphology.cycled_schedule`), learned with the
+order: :func:`reflexlite.protocol.cycled_schedule`), learned with the
 thesis rule and compared with :func:`reflexlite.expected.predict` outside
 its "either" entries, at the window each entry was read over (eq. 7's best
 lag, ``predict(..., lag=learner.best_lag_)``): the twitch through the
@@ -36,8 +36,9 @@ from reflexlite.expected import predict
 from reflexlite.learning import ConnectivityLearner
 from reflexlite.model import BodyModel
 from reflexlite.muscles import HillParams
+from reflexlite.protocol import cycled_schedule
 from reflexlite.simulation.simulate import simulate
-from reflexlite.studies.morphology import cycled_schedule, length_disagreements
+from reflexlite.studies.morphology import length_disagreements
 
 
 @st.composite
@@ -55,7 +56,8 @@ def random_leg(draw):
 def learned(body, seed, cycles=2):
     """The thesis rule fitted on a cycled learning stage of ``body`` (Hill muscles)."""
     model = BodyModel(body, HillParams())
-    schedule, rest_until, order = cycled_schedule(model.names, cycles, seed)
+    plan = cycled_schedule(model.names, cycles, seed)
+    schedule, rest_until, order = plan.schedule, plan.rest_until, [m for _, m in plan.twitches]
     assert set(order) == set(model.names.leg)  # every muscle twitched
     return ConnectivityLearner().fit(simulate(model, schedule), rest_until=rest_until)
 

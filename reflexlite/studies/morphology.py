@@ -24,10 +24,10 @@ that jump falls between two samples where no motor is active, so neither
 rule reads it as a connection.
 
 Twitch order. Every cycle twitches each leg muscle once, in an order drawn
-from a seeded :class:`numpy.random.Generator` (:func:`twitch_order`), so a
-window of one cycle holds every muscle; :func:`cycled_schedule` builds the
-schedule (the protocol's noise phase, then the twitch slots). The three live
-in ``reflexlite.twitch_cycles`` and are imported here.
+from a seeded :class:`numpy.random.Generator`
+(:func:`~reflexlite.protocol.learning_stage.twitch_order`), so a window of one
+cycle holds every muscle; :func:`~reflexlite.protocol.learning_stage.cycled_schedule`
+builds the schedule (the protocol's noise phase, then the twitch slots).
 
 Two rules:
 
@@ -60,10 +60,9 @@ from ..expected import predict
 from ..learning import HebbianRule
 from ..learning.learner import ConnectivityLearner
 from ..model import BodyModel
-from ..protocol import ProtocolParams
+from ..protocol import ProtocolParams, cycled_schedule, twitch_order, twitch_slots
 from ..recording.record import Recording
 from ..simulation.simulate import simulate
-from ..twitch_cycles import cycled_schedule, twitch_order, twitch_slots
 
 # Every bad input raises ValueError, even a wrong type (the package's convention).
 # ruff: noqa: TRY004
@@ -265,7 +264,8 @@ def morphology_change(before, after, *, cycles_before=2, cycles_after=4, window=
     cycles_before = check.integer("cycles_before", cycles_before, minimum=1)
     cycles_after = check.integer("cycles_after", cycles_after, minimum=1)
     settle_after = check.non_negative("settle_after", settle_after)
-    first, rest_until, before_order = cycled_schedule(before.names, cycles_before, seed, p)
+    plan = cycled_schedule(before.names, cycles_before, seed, p)
+    first, rest_until, before_order = plan.schedule, plan.rest_until, [m for _, m in plan.twitches]
     rng = np.random.default_rng(np.random.SeedSequence([check.integer("seed", seed, minimum=0), 1]))
     order = twitch_order(before.names.leg, cycles_after, rng)
     second = twitch_slots(before.names, order, p, lead=settle_after)
