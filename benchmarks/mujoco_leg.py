@@ -25,8 +25,9 @@ import time
 
 import numpy as np
 
-from reflexlite.bodies import PELVIS, leg_body
-from reflexlite.expected import bind_laws, linearize
+from reflexlite.bodies import PELVIS, PlanarBody, leg_body
+from reflexlite.expected import linearize
+from reflexlite.model import BodyModel
 from reflexlite.muscles import HillParams
 from reflexlite.recording.record import Recording
 
@@ -97,27 +98,28 @@ def build(body=None, hill=None):
     body = leg_body() if body is None else body
     model = mujoco.MjModel.from_xml_string(mjcf(body, hill))
     data = mujoco.MjData(model)
-    q = [linearize(limb, body.gravity, bind_laws(limb, body.gravity, hill or "hill")).q for _, limb in body.limbs]
+    q = [linearize(BodyModel(PlanarBody((("R", limb),), gravity=body.gravity), hill or HillParams()), "R").q
+         for _, limb in body.limbs]
     data.qpos[:] = np.concatenate(q)
     mujoco.mj_forward(model, data)
     return model, data
 
 
-def run(plan, body=None, hill=None):
-    """Run a :class:`leg_protocol.LegPlan`; ``(Recording, wall seconds of the stepping loop)``."""
+def run(schedule, body=None, hill=None):
+    """Run a :class:`~reflexlite.simulation.Schedule` on the MuJoCo leg; ``(Recording, wall s of the stepping loop)``."""
     import mujoco
 
     body = leg_body() if body is None else body
     hill = HillParams() if hill is None else hill
     model, data = build(body, hill)
     names = [model.actuator(k).name[2:] for k in range(model.nu)]
-    cols = [plan.actuators.index(n) for n in names]
+    cols = [schedule.actuators.index(n) for n in names]
     legs = body.leg_actuators()
     ten = np.array([names.index(n) for n in legs])
     springlength = model.tendon_lengthspring[ten, 0].copy()
-    n = round(plan.duration / (TIMESTEP * STEPS_PER_SAMPLE)) + 1
+    n = round(schedule.duration / (TIMESTEP * STEPS_PER_SAMPLE)) + 1
     t = np.arange(n) * (TIMESTEP * STEPS_PER_SAMPLE)
-    levels = plan.level_at(np.minimum(t, plan.duration))[:, cols]
+    levels = schedule.level_at(np.minimum(t, schedule.duration))[:, cols]
     force, length = np.empty((n, len(legs))), np.empty((n, len(legs)))
     start = time.perf_counter()
     for k in range(n):
@@ -137,11 +139,10 @@ def run(plan, body=None, hill=None):
 def main(argv=None):
     """Run the MuJoCo leg and the learner from the command line (``--help`` lists the options)."""
     import mujoco_peer
-    from leg_protocol import learning_plan
 
     from reflexlite.expected import predict
     from reflexlite.learning import ConnectivityLearner
-    from reflexlite.protocol import learning_schedule
+    from reflexlite.protocol import ProtocolParams, learning_schedule
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seed", type=int, default=0)
@@ -149,15 +150,15 @@ def main(argv=None):
     parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args(argv)
     body = leg_body()
-    plan = learning_plan(body, args.seed, n_smt=args.n_smt)
+    plan = learning_schedule(ProtocolParams(n_smt=args.n_smt), args.seed, names=body.channels())
     hip_plan = learning_schedule(seed=args.seed)
     leg_walls, hip_walls = [], []
     for _ in range(args.rounds):  # interleaved, best of the rounds
-        rec, wall = run(plan, body)
+        rec, wall = run(plan.schedule, body)
         leg_walls.append(wall)
         hip_walls.append(mujoco_peer.run(hip_plan.schedule)[1])
-    leg_ms, hip_ms = 1e3 * min(leg_walls) / plan.duration, 1e3 * min(hip_walls) / hip_plan.schedule.duration
-    print(f"MuJoCo leg: {leg_ms:.2f} ms of stepping per simulated s ({plan.duration:g} s simulated)")
+    leg_ms, hip_ms = 1e3 * min(leg_walls) / plan.schedule.duration, 1e3 * min(hip_walls) / hip_plan.schedule.duration
+    print(f"MuJoCo leg: {leg_ms:.2f} ms of stepping per simulated s ({plan.schedule.duration:g} s simulated)")
     print(f"MuJoCo hip peer: {hip_ms:.2f} ms per simulated s; leg / hip = {leg_ms / hip_ms:.2f}")
     learner = ConnectivityLearner(threshold=0.05, max_lag=5).fit(rec, rest_until=plan.rest_until)
     prediction = predict(body)

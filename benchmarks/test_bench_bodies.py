@@ -13,8 +13,8 @@ right-hand side of both legs. ``MuJoCo leg``: the stepping loop of
 import numpy as np
 import pytest
 
-from reflexlite.bodies import hip_body, leg_body
-from reflexlite.expected import bind_laws, linearize
+from reflexlite.bodies import PlanarBody, hip_body, leg_body
+from reflexlite.expected import linearize
 from reflexlite.model import BodyModel, ode
 from reflexlite.muscles import HillParams
 
@@ -23,7 +23,7 @@ def limb_rhs(body, active):
     limb = body.limb("R")
     hanging = limb.hanging_lengths(body.gravity)
     kernels = [HillParams().bind(hanging[m]).kernel(2.0 if m == active else 0.0, 0) for m in limb.all_names]
-    q = linearize(limb, body.gravity, bind_laws(limb, body.gravity)).q
+    q = linearize(BodyModel(PlanarBody((("R", limb),), gravity=body.gravity)), "R").q
     y = np.concatenate([q + 0.01, np.full(len(q), 0.05)])
     return ode.limb_rhs(limb, body.gravity, kernels), y
 
@@ -48,15 +48,16 @@ def test_mujoco_stepping(benchmark, exp1_plan, which):
     pytest.importorskip("mujoco")
     import mujoco_leg
     import mujoco_peer
-    from leg_protocol import learning_plan
+
+    from reflexlite.protocol import ProtocolParams, learning_schedule
 
     walls = []
     if which == "leg":
-        plan = learning_plan(leg_body(), 0, n_smt=30)
-        duration = plan.duration
+        plan = learning_schedule(ProtocolParams(n_smt=30), 0, names=leg_body().channels())
+        duration = plan.schedule.duration
 
         def once():
-            walls.append(mujoco_leg.run(plan)[1])
+            walls.append(mujoco_leg.run(plan.schedule)[1])
     else:
         duration = exp1_plan.schedule.duration
 

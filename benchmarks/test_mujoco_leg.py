@@ -15,11 +15,11 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 
 import mujoco_leg
-from leg_protocol import learning_plan
 
 from reflexlite.bodies import Chain, hip_body, leg_body
 from reflexlite.expected import predict
 from reflexlite.learning import ConnectivityLearner
+from reflexlite.protocol import ProtocolParams, learning_schedule
 
 BODIES = {"leg": leg_body(), "hip": hip_body()}
 
@@ -71,8 +71,8 @@ def test_mujoco_dynamics_are_the_chains(name):
 @pytest.mark.parametrize("seed", [0])
 def test_the_learner_on_the_mujoco_leg_finds_the_predicted_table(seed):
     body = leg_body()
-    plan = learning_plan(body, seed, n_smt=60)
-    rec, _ = mujoco_leg.run(plan, body)
+    plan = learning_schedule(ProtocolParams(n_smt=60), seed, names=body.channels())
+    rec, _ = mujoco_leg.run(plan.schedule, body)
     learner = ConnectivityLearner(threshold=0.05, max_lag=5).fit(rec, rest_until=plan.rest_until)
     prediction = predict(body)
     assert learner.sensor_names_ == prediction.sensor_names

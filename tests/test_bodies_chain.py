@@ -11,9 +11,10 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import eigh
 from scipy.optimize import brentq, root
 
-from reflexlite.bodies import Chain, Joint, Segment, frames, leg_limb
+from reflexlite.bodies import Chain, Joint, PlanarBody, Segment, frames, leg_limb
 from reflexlite.bodies.leg import HIP, KNEE
-from reflexlite.expected import bind_laws, linearize
+from reflexlite.expected import linearize
+from reflexlite.model import BodyModel
 from reflexlite.model.ode import limb_rhs
 from reflexlite.muscles import HillParams
 
@@ -178,8 +179,7 @@ def _measured_frequency(f, y_rest, mode, t_end):
 @pytest.mark.parametrize("which", [0, 1])
 def test_simulated_small_swing_oscillates_at_the_normal_mode_frequency(which):
     # undamped leg with its passive muscles: a swing started along one eigenvector
-    laws_hill = bind_laws(UNDAMPED, G)
-    lin = linearize(UNDAMPED, G, laws_hill)
+    lin = linearize(BodyModel(PlanarBody((("R", UNDAMPED),), gravity=G)), "R")
     w2, modes = eigh(0.5 * (lin.K + lin.K.T), lin.M)
     freq = np.sqrt(w2) / (2 * np.pi)
     f, _ = hill_limb_rhs(UNDAMPED)
@@ -189,7 +189,7 @@ def test_simulated_small_swing_oscillates_at_the_normal_mode_frequency(which):
 
 
 def test_linear_stiffness_is_symmetric_for_conservative_passive_forces():
-    lin = linearize(LEG, G, bind_laws(LEG, G))
+    lin = linearize(BodyModel(PlanarBody((("R", LEG),), gravity=G)), "R")
     np.testing.assert_allclose(lin.K, lin.K.T, atol=1e-7)
 
 

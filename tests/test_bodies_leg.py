@@ -5,7 +5,8 @@ import pytest
 
 from reflexlite.bodies import BODIES, Limb, PlanarBody, leg_body, leg_limb
 from reflexlite.bodies.leg import EXTERNAL_MUSCLES, LEG_MUSCLES, LEG_REFLEX_STRETCHERS, LEG_STRETCHES
-from reflexlite.expected import bind_laws, linearize, predict, stretch_response
+from reflexlite.expected import linearize, predict, stretch_response
+from reflexlite.model import BodyModel
 
 G = 9.81
 BODY = leg_body()
@@ -47,13 +48,13 @@ def test_proportions_are_human_like_at_the_thesis_scale():
     for m in LEG_MUSCLES:
         assert 0.2 <= lengths[m] <= 0.55
     assert lengths["RF"] > lengths["HF"] and lengths["HAM"] > lengths["HE"]  # two-joint muscles are longer
-    lin = linearize(LEG, G, bind_laws(LEG, G))
+    lin = linearize(BodyModel(PlanarBody((("R", LEG),), gravity=G)), "R")
     low, high = lin.frequencies()
     assert 0.5 < low < 1.0 < high < 2.5  # the leg swings at about the thesis's 1 Hz
 
 
 def test_rest_posture_is_inside_the_limits_and_the_knee_slightly_bent():
-    q = linearize(LEG, G, bind_laws(LEG, G)).q
+    q = linearize(BodyModel(PlanarBody((("R", LEG),), gravity=G)), "R").q
     for qk, joint in zip(q, LEG.chain.joints):
         lo, hi = joint.limits
         assert lo + 0.1 < qk < hi - 0.1

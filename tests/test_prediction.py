@@ -8,8 +8,9 @@ from hypothesis import strategies as st
 from reflexlite.bodies import PELVIS, Joint, MusclePath, PlanarBody, Segment, hip_body, leg_body, leg_limb
 from reflexlite.bodies.hip import HIP
 from reflexlite.bodies.leg import LEG_PATHS
-from reflexlite.expected import bind_laws, learner_window, linearize, predict, pulse_response
+from reflexlite.expected import learner_window, linearize, predict, pulse_response
 from reflexlite.expected.thesis import thesis_table
+from reflexlite.model import BodyModel
 
 G = 9.81
 
@@ -38,7 +39,7 @@ def _step(t, f, M, K, D):
 
 def test_one_joint_pulse_response_is_the_damped_oscillator_formula():
     limb = hip_body().limb("R")
-    lin = linearize(limb, G, bind_laws(limb, G))
+    lin = linearize(BodyModel(PlanarBody((("R", limb),), gravity=G)), "R")
     M, K, D = lin.M[0, 0], lin.K[0, 0], lin.D[0, 0]
     r = lin.moment_arm("Q")
     t = np.array([0.0, 0.1, 0.5, 0.9, 3.0])
@@ -55,7 +56,7 @@ def test_one_joint_pulse_response_is_the_damped_oscillator_formula():
 def test_short_pulses_reduce_to_the_inertial_signs():
     body = leg_body()
     limb = body.limb("R")
-    lin = linearize(limb, G, bind_laws(limb, G))
+    lin = linearize(BodyModel(PlanarBody((("R", limb),), gravity=G)), "R")
     g = lin.grad[:6]
     T = 1e-3
     inertial = -(g @ np.linalg.solve(lin.M, g.T)) * T**2 / 2  # [j, i]

@@ -51,20 +51,12 @@ non-back-drivable gearbox (it rises when the cord is stretched: the thesis's
 antagonist-force connection, and on the leg every cord the twitch moves).
 """
 
-from .linear import (
-    Linearization,
-    bind_laws,
-    bound_laws,
-    linearize,
-    pulse_response,
-    relaxed_forces,
-    rest_posture,
-)
+from .linear import Linearization, linearize, pulse_response
 from .prediction import Prediction, learner_window, predict, stretch_response
 from .scores import LearningCurve, learning_curve, opposite_signs, selectivity
 from .table import ConnectivityCheck, ExpectedTable, sign_disagreements
 from .thesis import EXPECTED_MODELS, thesis_table
-from .twitch import twitch_states
+from .twitch import twitch_readings
 
 __all__ = [
     "EXPECTED_MODELS",
@@ -73,19 +65,15 @@ __all__ = [
     "LearningCurve",
     "Linearization",
     "Prediction",
-    "bind_laws",
-    "bound_laws",
     "learner_window",
     "learning_curve",
     "linearize",
     "opposite_signs",
     "predict",
     "pulse_response",
-    "relaxed_forces",
-    "rest_posture",
     "selectivity",
     "sign_disagreements",
     "stretch_response",
     "thesis_table",
-    "twitch_states",
+    "twitch_readings",
 ]

@@ -1,7 +1,7 @@
 """A limb linearised at rest, and its exact response to a tension pulse.
 
-Linearised at its rest posture ``q*`` (all muscles relaxed; :func:`rest_posture`),
-a limb obeys
+Linearised at its rest posture ``q*`` (all muscles relaxed:
+:meth:`~reflexlite.model.BodyModel.rest_state`), a limb obeys
 
     M dq'' + D dq' + K dq = tau(t),
 
@@ -26,181 +26,17 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import expm
-from scipy.optimize import root
 
 from .. import _validate as check
 from ..bodies.kinematics import frames
-from ..bodies.limb import Limb
 from ..bodies.paths import path_law
-from ..muscles import HillParams, muscle_params
+from ..model import BodyModel
+from ..model._readouts import jacobian
 
-_FD_STEP = 1e-6  # central-difference step (rad, m, m/s) for the stiffness and damping
+_FD_STEP = 1e-6  # central-difference step (m, m/s) of the muscles' stiffness and damping
 
 # Every bad input raises ValueError, even a wrong type (the package's convention).
 # ruff: noqa: TRY004
-
-
-def muscle_record(muscle):
-    """A muscle model's parameter record from a name (``"hill"``, ...) or the record itself.
-
-    Parameters
-    ----------
-    muscle : str or muscle parameter record
-        A key of :data:`reflexlite.muscles.MUSCLE_MODELS`, or a record with a
-        ``bind`` method (returned as it is).
-
-    Returns
-    -------
-    HillParams or EccerobotParams or PhysiologicalParams
-        The parameter record.
-
-    Raises
-    ------
-    ValueError
-        If ``muscle`` is an unknown name or not a parameter record.
-    """
-    if isinstance(muscle, str):
-        return muscle_params(muscle)
-    if not hasattr(muscle, "bind"):
-        raise ValueError(f"muscle must be a muscle-model name or parameter record, got {muscle!r}")
-    return muscle
-
-
-def bound_laws(limb, gravity, muscle="hill", external=None):
-    """The law of every muscle of a limb (muscles, then externals), bound to its path.
-
-    Each law is ``params.bind(hanging_length)`` with the lengths of
-    :meth:`~reflexlite.bodies.limb.Limb.hanging_lengths`, as
-    :class:`reflexlite.model.body_model.HipModel` binds its muscles. External muscles
-    default to ``HillParams()``.
-
-    Parameters
-    ----------
-    limb : Limb
-        The limb whose muscles and externals are bound.
-    gravity : float
-        Gravitational acceleration in m/s^2 (sets the hanging posture).
-    muscle : str or muscle parameter record, default "hill"
-        The model of the limb's own muscles (:func:`muscle_record`).
-    external : str or muscle parameter record, optional
-        The model of the external muscles; default ``HillParams()``.
-
-    Returns
-    -------
-    list
-        One bound muscle law per name of
-        :attr:`~reflexlite.bodies.limb.Limb.all_names`, in that order.
-    """
-    muscle = muscle_record(muscle)
-    external = HillParams() if external is None else muscle_record(external)
-    hanging = limb.hanging_lengths(gravity)
-    return [(muscle if name in limb.muscle_names else external).bind(hanging[name])
-            for name in limb.all_names]
-
-
-def relaxed_forces(laws):
-    """``F(length, speed)`` (N) of each law at activation 0 with its own states at rest.
-
-    Parameters
-    ----------
-    laws : sequence
-        Bound muscle laws (:func:`bound_laws`).
-
-    Returns
-    -------
-    list of callable
-        ``force(length, speed)`` in N (length in m, speed in m/s), one per law.
-    """
-    out = []
-    for law in laws:
-        y0 = np.asarray(law.initial_state(), dtype=float)
-        out.append(lambda length, speed, law=law, y0=y0: law.force(0.0, length, speed, y0, 0))
-    return out
-
-
-def bind_laws(limb, gravity, muscle="hill", external=None):
-    """:func:`relaxed_forces` of :func:`bound_laws`: what :func:`linearize` takes.
-
-    Parameters
-    ----------
-    limb : Limb
-        The limb whose muscles and externals are bound.
-    gravity : float
-        Gravitational acceleration in m/s^2 (sets the hanging posture).
-    muscle : str or muscle parameter record, default "hill"
-        The model of the limb's own muscles (:func:`muscle_record`).
-    external : str or muscle parameter record, optional
-        The model of the external muscles; default ``HillParams()``.
-
-    Returns
-    -------
-    list of callable
-        The relaxed ``force(length, speed)`` of every muscle then external.
-    """
-    return relaxed_forces(bound_laws(limb, gravity, muscle, external))
-
-
-def _static_torque(limb, gravity, forces):
-    chain = limb.chain
-    paths = [path_law(p, chain) for _, p in limb.muscles + limb.externals]
-
-    def torque(q):
-        tau = chain.static_torques(q, gravity)
-        F = frames(list(q), chain.lengths)
-        for path, force in zip(paths, forces):
-            length, grad = path(F)
-            tau = tau - float(force(length, 0.0)) * np.array(grad)
-        return tau
-
-    return torque
-
-
-def _jacobian(torque, q, h=_FD_STEP):
-    # central differences with an absolute step (hybr's own relative step vanishes at q = 0)
-    return np.column_stack([(torque(q + h * e) - torque(q - h * e)) / (2 * h) for e in np.eye(len(q))])
-
-
-def rest_posture(limb, gravity, forces):
-    """Joint angles at which the relaxed limb rests.
-
-    The root of the static torques, found from the limb's hanging posture.
-
-    Parameters
-    ----------
-    limb : Limb
-        The limb.
-    gravity : float
-        Gravitational acceleration in m/s^2.
-    forces : list of callable
-        :func:`bind_laws`.
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        The rest posture's joint angles (rad).
-
-    Raises
-    ------
-    ValueError
-        If no equilibrium is found near the hanging posture.
-    """
-    torque = _static_torque(limb, gravity, forces)
-    # Newton's method from the hanging posture, which is close; MINPACK's hybr scales its
-    # first step by |q0| and stalls where q0 is ~1e-300 (a numerically straight leg)
-    q = limb.chain.hanging_posture(gravity)
-    for _ in range(50):
-        residual = torque(q)
-        if np.max(np.abs(residual)) < 1e-12:
-            return q
-        step = np.linalg.solve(_jacobian(torque, q), residual)
-        scale = 1.0
-        while scale > 1e-4 and np.max(np.abs(torque(q - scale * step))) >= np.max(np.abs(residual)):
-            scale *= 0.5  # backtrack until the residual falls
-        q = q - scale * step
-    sol = root(torque, q, jac=lambda x: _jacobian(torque, x), method="hybr", tol=1e-12)
-    if np.max(np.abs(torque(sol.x))) > 1e-9:  # judged by the residual (see Chain.hanging_posture)
-        raise ValueError(f"no rest posture found near the hanging posture: {sol.message}")
-    return sol.x
 
 
 @dataclass(frozen=True)
@@ -258,17 +94,16 @@ class Linearization:
         return np.sqrt(eigh(0.5 * (self.K + self.K.T), self.M, eigvals_only=True)) / (2 * np.pi)
 
 
-def linearize(limb, gravity, forces):
-    """:class:`Linearization` of a limb at its rest posture, for given relaxed forces.
+def linearize(model, side):
+    """:class:`Linearization` of one limb of a model at its rest posture, all muscles relaxed.
 
     Parameters
     ----------
-    limb : Limb
-        The limb.
-    gravity : float
-        Gravitational acceleration in m/s^2.
-    forces : list of callable
-        The relaxed forces of its muscles then externals (:func:`bind_laws`).
+    model : BodyModel
+        The body and its muscle models (whose relaxed forces are the limb's
+        passive stiffness and damping, :meth:`~reflexlite.model.BodyModel.relaxed_forces`).
+    side : str
+        The limb (``"R"``).
 
     Returns
     -------
@@ -278,15 +113,23 @@ def linearize(limb, gravity, forces):
     Raises
     ------
     ValueError
-        If ``limb`` is not a Limb, no rest posture is found, or the rest
-        posture is not stable (``K`` not positive definite).
+        If ``model`` is not a BodyModel, ``side`` no limb of it, no rest
+        posture is found, or the rest posture is not stable (``K`` not
+        positive definite).
     """
-    if not isinstance(limb, Limb):
-        raise ValueError(f"limb must be a Limb, got {type(limb).__name__}")
+    if not isinstance(model, BodyModel):
+        raise ValueError(f"model must be a BodyModel, got {type(model).__name__}")
+    forces = model.relaxed_forces(side)  # checks the side
+    limb = model.body.limb(side)
     chain = limb.chain
-    q = rest_posture(limb, gravity, forces)
-    torque = _static_torque(limb, gravity, forces)
-    K = -_jacobian(torque, q)
+    k = model.body.sides.index(side)
+    q = model.rest_state()[model.limb_states[k][: chain.n_joints]]
+    zero = np.zeros(len(model.names.actuators))
+
+    def torque(x):  # the static torque with every muscle relaxed (a float for one joint)
+        return np.atleast_1d(model.static_torque(side, x if chain.n_joints > 1 else x[0], zero))
+
+    K = -jacobian(torque, q)
     h = _FD_STEP
     F = frames(list(q), chain.lengths)
     grad, stiff, damp = [], [], []

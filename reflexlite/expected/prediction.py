@@ -24,9 +24,11 @@ import numpy as np
 from .. import _validate as check
 from ..bodies.planar import PlanarBody
 from ..channels import Channels
-from .linear import bound_laws, linearize, muscle_record, pulse_response, relaxed_forces
+from ..model import BodyModel
+from ..muscles import MUSCLE_MODELS, muscle_params
+from .linear import linearize, pulse_response
 from .table import ExpectedTable, sign_disagreements
-from .twitch import sensor_readings, twitch_states
+from .twitch import twitch_readings
 
 # Every bad input raises ValueError, even a wrong type (the package's convention).
 # ruff: noqa: TRY004
@@ -222,10 +224,10 @@ def _active(t, duration):
     return 1.0 if 0.0 < t <= duration else 0.0
 
 
-def _linear_changes(limb, gravity, laws, windows, duration):
+def _linear_changes(model, side, windows, duration):
     # per muscle i: the length and force changes (windows x muscles) over each window
-    lin = linearize(limb, gravity, relaxed_forces(laws))
-    m = len(limb.muscle_names)
+    lin = linearize(model, side)
+    m = len(model.body.limb(side).muscle_names)
     g = lin.grad[:m]
     times = np.ravel(windows)
     short = np.sign(g @ np.linalg.inv(lin.M) @ g.T).astype(int)  # [j, i] = sign(r_j M^-1 r_i)
@@ -240,19 +242,25 @@ def _linear_changes(limb, gravity, laws, windows, duration):
     return out, short.T
 
 
-def _twitch_changes(limb, gravity, laws, windows, duration, amplitude):
-    q_rest = linearize(limb, gravity, relaxed_forces(laws)).q
+def _twitch_changes(model, side, windows, duration, amplitude, sample_rate):
+    limb = model.body.limb(side)
     m = len(limb.muscle_names)
-    times = np.ravel(windows)
-    order = np.argsort(times)
-    active = np.array([amplitude * _active(t, duration) for t in times])
     out = []
     for name in limb.muscle_names:
-        states = twitch_states(limb, gravity, laws, q_rest, name, amplitude, duration,
-                               times[order])[np.argsort(order)]
-        lengths, forces = sensor_readings(limb, laws, states, active, name)
+        lengths, forces = twitch_readings(model, side + name, amplitude, duration, np.ravel(windows),
+                                          sample_rate)
         out.append(((lengths[:, 1::2] - lengths[:, 0::2]).T, (forces[:, 1::2] - forces[:, 0::2]).T))
     return out, np.zeros((m, m), dtype=int)
+
+
+def _record(muscle, name):
+    # a muscle model's parameter record from its name or the record itself
+    if isinstance(muscle, str):
+        return muscle_params(muscle)
+    if not isinstance(muscle, tuple(MUSCLE_MODELS.values())):
+        kinds = ", ".join(MUSCLE_MODELS)
+        raise ValueError(f"{name} must be a muscle-model name ({kinds}) or parameter record, got {muscle!r}")
+    return muscle
 
 
 def _lags(lag, shape):
@@ -273,8 +281,9 @@ def predict(body, muscle="hill", external=None, *, duration=0.5, lag=1, sample_r
     ----------
     body : PlanarBody
     muscle : str or parameter record
-        Leg-muscle model: ``"hill"``, ``"eccerobot"`` or a record with ``bind``.
-    external : parameter record, optional
+        Leg-muscle model: a name of :data:`reflexlite.muscles.MUSCLE_MODELS`
+        or its parameter record.
+    external : str or parameter record, optional
         Model of the external muscles (their passive stiffness); default ``HillParams()``.
     duration : float
         Twitch duration in s (the protocol's ``smt_duration``).
@@ -288,7 +297,9 @@ def predict(body, muscle="hill", external=None, *, duration=0.5, lag=1, sample_r
         Relative thresholds for "either" and for no connection (module docstring).
     amplitude : float, optional
         ``None``: the linear response to a 1 N pulse (the body alone). A
-        number: the twitch at this activation through the muscle laws.
+        number: the twitch at this activation through the muscle laws,
+        simulated (:func:`~reflexlite.expected.twitch.twitch_readings`;
+        ``duration`` then a whole number of samples).
 
     Returns
     -------
@@ -302,7 +313,8 @@ def predict(body, muscle="hill", external=None, *, duration=0.5, lag=1, sample_r
     force_floor = check.in_range("force_floor", force_floor, 0.0, margin)
     if amplitude is not None:
         amplitude = check.positive("amplitude", amplitude)
-    params = muscle_record(muscle)
+    params = _record(muscle, "muscle")
+    model = BodyModel(body, params, None if external is None else _record(external, "external"))
     actuators = body.leg_actuators()
     n_act = len(actuators)
     shape = (n_act, 2 * n_act)
@@ -313,12 +325,11 @@ def predict(body, muscle="hill", external=None, *, duration=0.5, lag=1, sample_r
     response, signs = np.zeros(shape), np.zeros(shape, dtype=int)
     either, same, short = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool), np.zeros(shape, dtype=int)
     start = 0
-    for _, limb in body.limbs:
-        laws = bound_laws(limb, body.gravity, params, external)
+    for side, limb in body.limbs:
         if amplitude is None:
-            changes, limb_short = _linear_changes(limb, body.gravity, laws, windows, duration)
+            changes, limb_short = _linear_changes(model, side, windows, duration)
         else:
-            changes, limb_short = _twitch_changes(limb, body.gravity, laws, windows, duration, amplitude)
+            changes, limb_short = _twitch_changes(model, side, windows, duration, amplitude, sample_rate)
         m = len(limb.muscle_names)
         f_cols, l_cols = slice(start, start + m), slice(n_act + start, n_act + start + m)
         for i, (dl_all, dF_all) in enumerate(changes):
@@ -336,7 +347,7 @@ def predict(body, muscle="hill", external=None, *, duration=0.5, lag=1, sample_r
     settings = {"duration": duration, "lag": lag if np.ndim(lag) == 0 else "per entry",
                 "sample_rate": sample_rate, "margin": margin, "force_floor": force_floor,
                 "amplitude": amplitude, "muscle": getattr(params, "name", type(params).__name__)}
-    names = body.channels()
+    names = model.names
     return Prediction(names.motor_names, names.sensor_names, response, signs, either, short, same, settings,
                       names)
 
@@ -349,8 +360,9 @@ def stretch_response(body, muscle="hill", external=None, *, duration=0.5):
     body : PlanarBody
         The body whose limbs are pulsed.
     muscle : str or parameter record, default "hill"
-        Leg-muscle model: ``"hill"``, ``"eccerobot"`` or a record with ``bind``.
-    external : parameter record, optional
+        Leg-muscle model: a name of :data:`reflexlite.muscles.MUSCLE_MODELS`
+        or its parameter record.
+    external : str or parameter record, optional
         Model of the external muscles; default ``HillParams()``.
     duration : float, default 0.5
         Pulse duration in s; the length change is read at its end.
@@ -367,9 +379,11 @@ def stretch_response(body, muscle="hill", external=None, *, duration=0.5):
     """
     if not isinstance(body, PlanarBody):
         raise ValueError(f"body must be a PlanarBody, got {type(body).__name__}")
+    external = None if external is None else _record(external, "external")
+    model = BodyModel(body, _record(muscle, "muscle"), external)
     out = {}
     for side, limb in body.limbs:
-        lin = linearize(limb, body.gravity, relaxed_forces(bound_laws(limb, body.gravity, muscle, external)))
+        lin = linearize(model, side)
         m = len(limb.muscle_names)
         table = {}
         for k, ext in enumerate(limb.external_names):

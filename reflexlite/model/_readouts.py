@@ -3,9 +3,9 @@
 The model's methods of the same names call these (they keep the model's
 module within its size).
 
-One-joint limbs (the hip) in the hip model's own arithmetic; longer chains
-through :meth:`~reflexlite.bodies.chain.Chain.static_torques` and
-:func:`reflexlite.expected.rest_posture`.
+One-joint limbs (the hip) in the hip's own arithmetic; longer chains
+through :meth:`~reflexlite.bodies.chain.Chain.static_torques`, their
+equilibrium by Newton's method from the hanging posture.
 """
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize import brentq, root
 
-from ..expected.linear import rest_posture
+_FD_STEP = 1e-6  # central-difference step (rad) of the static torques' Jacobian
 
 
 def channels(model, states, activation):
@@ -90,14 +90,30 @@ def equilibrium(model, activation, bracket):
             y[limb.kinematics[0]] = brentq(lambda q, side=side: model.static_torque(side, q, a),
                                            -bracket, bracket, xtol=1e-14)
             continue
-        forces = []
-        for m in limb.muscles:
-            held = y[m.offset : m.offset + m.law.n_states].copy()
-            forces.append(lambda length, speed, m=m, held=held, u=values[m.column]:
-                          m.law.force(u, length, speed, held, 0))
-        try:
-            q = rest_posture(limb.limb, model.body.gravity, forces)
-        except ValueError:
-            raise ValueError(f"activation: no equilibrium of limb {side} near its hanging posture") from None
+        q = _root(lambda q, limb=limb: static_torque(model, limb, q, a),
+                  limb.limb.chain.hanging_posture(model.body.gravity))
+        if q is None:
+            raise ValueError(f"activation: no equilibrium of limb {side} near its hanging posture")
         y[list(limb.kinematics[:n])] = q
     return y
+
+
+def jacobian(torque, q, h=_FD_STEP):
+    """Central-difference Jacobian of ``torque(q)``, with an absolute step (a relative one vanishes at 0)."""
+    return np.column_stack([(torque(q + h * e) - torque(q - h * e)) / (2 * h) for e in np.eye(len(q))])
+
+
+def _root(torque, q):
+    # Newton's method from q (the hanging posture, which is close), backtracking until the residual
+    # falls; MINPACK's hybr after it, judged by the residual (it scales its first step by |q|)
+    for _ in range(50):
+        residual = torque(q)
+        if np.max(np.abs(residual)) < 1e-12:
+            return q
+        step = np.linalg.solve(jacobian(torque, q), residual)
+        scale = 1.0
+        while scale > 1e-4 and np.max(np.abs(torque(q - scale * step))) >= np.max(np.abs(residual)):
+            scale *= 0.5
+        q = q - scale * step
+    sol = root(torque, q, jac=lambda x: jacobian(torque, x), method="hybr", tol=1e-12)
+    return sol.x if np.max(np.abs(torque(sol.x))) <= 1e-9 else None

@@ -343,6 +343,29 @@ class BodyModel:
                 return limb
         raise ValueError(f"side must be one of {', '.join(self.body.sides)}, got {side!r}")
 
+    def relaxed_forces(self, side):
+        """The tension law ``F(length, speed)`` (N) of every muscle of limb ``side``, all relaxed.
+
+        Each muscle (its own, then the external ones, in the limb's
+        ``all_names`` order) at activation 0 with its own states at rest:
+        the passive stiffness and damping the linearised limb sees
+        (:func:`reflexlite.expected.linear.linearize`).
+
+        Parameters
+        ----------
+        side : str
+            The limb (``"R"`` or ``"L"``).
+
+        Returns
+        -------
+        tuple of callable
+            ``force(length, speed)``: length in m, lengthening speed in m/s.
+        """
+        limb = self._limb(side)
+        rest = self._resting()
+        return tuple((lambda length, speed, law=m.law, y=rest[m.offset:m.offset + m.law.n_states]:
+                      law.force(0.0, length, speed, y, 0)) for m in limb.muscles)
+
     def static_torque(self, side, q, activation):
         """Net joint torque (N m) on limb ``side`` held still at joint angles ``q``.
 
