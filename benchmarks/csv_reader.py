@@ -2,7 +2,7 @@
 
 Writes a recording of ``--rows`` samples (4 motors, 8 sensors: the
 thesis's channels, random values written with ``repr``) as CSV and times,
-best of ``--rounds``: :func:`reflexlite.recording.files.load_recording`, its line-by-line
+best of ``--rounds``: :func:`reflexlite.recording.record.load_recording`, its line-by-line
 strict reader alone (what every file went through before issue 12), and a
 bare ``np.loadtxt`` of the same file.
 

@@ -16,7 +16,7 @@ import mujoco_muscle_hip as hip
 
 from reflexlite.expected.thesis import thesis_table
 from reflexlite.learning import ConnectivityLearner
-from reflexlite.recording.files import load_recording
+from reflexlite.recording import load_recording
 
 DATA = Path(__file__).parent.parent / "tests" / "data"
 

@@ -8,7 +8,7 @@ import pytest
 from reflexlite import BodyModel, simulate
 from reflexlite.experiments import ExperimentConfig
 from reflexlite.protocol import ProtocolParams, learning_schedule
-from reflexlite.recording.files import load_recording
+from reflexlite.recording import load_recording
 from reflexlite.studies import run_study
 from reflexlite.studies.rules_compared import compare_rules, delayed, with_sensor_noise
 

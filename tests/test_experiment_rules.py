@@ -10,10 +10,10 @@ from reflexlite.experiments import (
     ExperimentConfig,
     experiment_1,
     experiment_3,
+    loop_growth,
 )
 from reflexlite.learning import HebbianRule
 from reflexlite.muscles import PhysiologicalParams
-from reflexlite.studies import loop_growth
 
 
 def test_rule_and_its_defaults():

@@ -50,7 +50,7 @@ from reflexlite.expected.thesis import thesis_table
 from reflexlite.learning import RULES, ConnectivityLearner
 from reflexlite.muscles import EccerobotParams, HillParams, PhysiologicalParams
 from reflexlite.protocol import ProtocolParams, learning_schedule
-from reflexlite.recording.files import load_recording
+from reflexlite.recording import load_recording
 from reflexlite.recording.record import Recording
 from reflexlite.studies.rules_compared import delayed
 

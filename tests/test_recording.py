@@ -14,7 +14,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from reflexlite.recording.files import load_recording
+from reflexlite.recording import load_recording
 from reflexlite.recording.record import Recording
 
 # Floats that are easy to get wrong when writing text.

@@ -31,7 +31,7 @@ from reflexlite.learning import (
 )
 from reflexlite.muscles import EccerobotParams
 from reflexlite.protocol import learning_schedule
-from reflexlite.recording.files import load_recording
+from reflexlite.recording import load_recording
 
 DATA = Path(__file__).parent / "data"
 FIXTURES = ("mujoco_hip_after_seed0.csv", "mujoco_hip_after_seed1.csv", "mujoco_hip_before_seed0.csv")

@@ -38,7 +38,7 @@ def _run_animate(args, out):
     from ..figures.animation import animate
     from ..figures.player import check_target as check_animation
     from ..learning.learner import ConnectivityLearner
-    from ..recording.files import load_recording
+    from ..recording import load_recording
 
     if not args.recording.exists():
         raise ValueError(f"recording {str(args.recording)!r} does not exist")

@@ -77,7 +77,7 @@ def _prepared_recording(args):
     import numpy as np
 
     from ..learning.twitch_phase import time_unit_problem
-    from ..recording.files import load_recording
+    from ..recording import load_recording
 
     recording = load_recording(args.recording)
     if args.motors is not None or args.sensors is not None:

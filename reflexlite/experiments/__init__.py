@@ -7,7 +7,7 @@
 """
 
 from .config import ExperimentConfig
-from .reflex_test import ReflexParams, ReflexTest, reflex_test
+from .reflex_test import ReflexParams, ReflexTest, loop_growth, reflex_test
 from .run import (
     EXPERIMENT_MUSCLES,
     EXPERIMENTS,
@@ -32,6 +32,7 @@ __all__ = [
     "experiment_2",
     "experiment_3",
     "learning_stage",
+    "loop_growth",
     "reflex_test",
     "run_experiment",
 ]

@@ -252,6 +252,25 @@ class ReflexTest:
         }
 
 
+def loop_growth(commands, windows=8):
+    """Largest ``|command|`` of windows 2 to ``windows`` over the first's: above 1 the commands grow.
+
+    Parameters
+    ----------
+    commands : sequence of float
+        Successive commands of one motor.
+    windows : int
+        How many windows to look at, the first included.
+
+    Returns
+    -------
+    float
+        The ratio; nan when there is no first command or it is 0.
+    """
+    later = [abs(c) for c in commands[1:windows]]
+    return max(later, default=0.0) / abs(commands[0]) if commands and commands[0] else float("nan")
+
+
 def reflex_test(model, learner, config, muscle=None):
     """Stretch ``muscle`` (default: the first stretched muscle) with the learned reflexes in the loop.
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..experiments.reflex_test import loop_growth
 from ._common import new_figure, subscript
 from .experiment1 import fig8_connectivity
 
@@ -76,8 +77,6 @@ def fig_eccerobot_reflex_scan(scans, fig=None):
         over the first's, against the gain: above 1 the loop's commands grow
         (oscillation or divergence), below 1 they die away.
     """
-    from ..studies import loop_growth
-
     fig = new_figure((10, 3.8)) if fig is None else fig
     first_ax, growth_ax = fig.subplots(1, 2, sharex=True)
     for amps, scan in scans.items():

@@ -15,8 +15,8 @@ import math
 
 import numpy as np
 
+from ._checks import MOTOR_PREFIX, TIME_COLUMN
 from ._format import _check_version, _file_info
-from .record import MOTOR_PREFIX, TIME_COLUMN
 
 # The contract is that every bad input raises ValueError (naming the field),
 # even where the problem is a wrong type, so callers only need to catch one class.

@@ -13,12 +13,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .record import MOTOR_PREFIX, TIME_COLUMN, Recording
+from ._checks import MOTOR_PREFIX, TIME_COLUMN
 
 # Every bad input raises ValueError, even a wrong type (see recording.py).
 # ruff: noqa: TRY004
 
-__all__ = ["from_dataframe", "to_dataframe"]
+__all__ = ["dataframe_fields", "to_dataframe"]
 
 
 def _pandas():
@@ -62,8 +62,11 @@ def _column(df, name):
     return series.to_numpy(dtype=np.float64, na_value=np.nan)
 
 
-def from_dataframe(df, *, units=None, metadata=None):
-    """A :class:`~reflexlite.recording.record.Recording` from a DataFrame (see the module docstring).
+def dataframe_fields(df, *, units=None, metadata=None):
+    """The fields of a recording read from a DataFrame (the module docstring's rules).
+
+    What :meth:`Recording.from_dataframe <reflexlite.recording.record.Recording.from_dataframe>`
+    constructs its recording from.
 
     Parameters
     ----------
@@ -76,16 +79,15 @@ def from_dataframe(df, *, units=None, metadata=None):
 
     Returns
     -------
-    Recording
-        The recording of the table's channels.
+    dict
+        The constructor's arguments: ``time``, ``motor``, ``sensor``,
+        ``motor_names``, ``sensor_names``, ``metadata``, ``units``.
 
     Raises
     ------
     ValueError
-        No ``time`` column or index, a column name that is not a string or
-        not a valid channel name, a non-numeric column, or any value the
-        :class:`~reflexlite.recording.record.Recording` rejects (the message names
-        the column).
+        No ``time`` column or index, a column name that is not a string, or
+        a non-numeric column (the message names the column).
     """
     pd = _pandas()
     if not isinstance(df, pd.DataFrame):
@@ -112,7 +114,5 @@ def from_dataframe(df, *, units=None, metadata=None):
     sensor = np.column_stack([_column(df, s) for s in sensors]) if n else np.zeros((0, len(sensors)))
     units = dict(df.attrs.get("units", {})) if units is None else units
     metadata = dict(df.attrs.get("metadata", {})) if metadata is None else metadata
-    try:
-        return Recording(time, motor, sensor, motors, sensors, metadata, units=units)
-    except ValueError as exc:
-        raise ValueError(f"DataFrame: {exc}") from None
+    return {"time": time, "motor": motor, "sensor": sensor, "motor_names": motors, "sensor_names": sensors,
+            "metadata": metadata, "units": units}

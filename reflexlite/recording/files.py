@@ -93,13 +93,12 @@ from .csv import CSV_MARKER as CSV_MARKER
 from .csv import _read_csv, _write_csv
 from .csv import first_data_line as first_data_line
 from .npz import _read_npz, _write_npz
-from .record import Recording
 
 # The contract is that every bad input raises ValueError (naming the field),
 # even where the problem is a wrong type, so callers only need to catch one class.
 # ruff: noqa: TRY004
 
-__all__ = ["FORMATS", "FORMAT_VERSION", "load_recording", "save_recording"]
+__all__ = ["FORMATS", "FORMAT_VERSION", "read_fields", "save_recording"]
 
 #: File suffixes of the two formats.
 FORMATS = (".npz", ".csv")
@@ -124,7 +123,9 @@ def _format_of(path, action):
 
 
 def save_recording(recording, path):
-    """Write ``recording`` to ``path`` atomically; what :meth:`Recording.save` does.
+    """Write ``recording`` to ``path`` atomically.
+
+    What :meth:`Recording.save <reflexlite.recording.record.Recording.save>` does.
 
     Parameters
     ----------
@@ -147,8 +148,11 @@ def save_recording(recording, path):
     return write_atomic(path, lambda f: writer(recording, f))
 
 
-def load_recording(path):
-    """Read a recording written in the NPZ or CSV format.
+def read_fields(path):
+    """The fields of a recording file (NPZ or CSV, by its suffix), before the record checks them.
+
+    :func:`~reflexlite.recording.record.load_recording` builds the
+    :class:`~reflexlite.recording.record.Recording` from them.
 
     Parameters
     ----------
@@ -158,8 +162,10 @@ def load_recording(path):
 
     Returns
     -------
-    Recording
-        For CSV files ``metadata`` is ``{"source": str(path)}``.
+    fields : dict
+        The record's constructor arguments.
+    where : str
+        The file, named for messages (``"CSV file 'x.csv'"``).
 
     Raises
     ------
@@ -176,10 +182,5 @@ def load_recording(path):
     if path.is_dir():
         raise IsADirectoryError(f"recording file '{path}' is a directory")
     if fmt == ".npz":
-        fields_, where = _read_npz(path), f"NPZ file '{path}'"
-    else:
-        fields_, where = _read_csv(path), f"CSV file '{path}'"
-    try:
-        return Recording(**fields_)
-    except ValueError as exc:
-        raise ValueError(f"{where}: {exc}") from exc
+        return _read_npz(path), f"NPZ file '{path}'"
+    return _read_csv(path), f"CSV file '{path}'"

@@ -5,7 +5,7 @@ a time axis, the motor commands sent and the sensor values read at each
 sample. It validates everything on construction and is immutable (its arrays
 are read-only copies). Its two file formats, NPZ and CSV, live in
 :mod:`reflexlite.recording.files` (:meth:`Recording.save` and
-:func:`reflexlite.recording.files.load_recording`).
+:func:`load_recording`).
 
 Channels
 --------
@@ -26,8 +26,10 @@ import numpy as np
 
 from .. import _validate as check
 from ._checks import MOTOR_PREFIX, TIME_COLUMN, _checked_fields, _name_list
+from .dataframe import dataframe_fields, to_dataframe
+from .files import read_fields, save_recording
 
-__all__ = ["MOTOR_PREFIX", "TIME_COLUMN", "Recording"]
+__all__ = ["MOTOR_PREFIX", "TIME_COLUMN", "Recording", "load_recording"]
 
 # How many channel names __repr__ shows before abbreviating.
 _REPR_MAX_NAMES = 6
@@ -270,10 +272,8 @@ class Recording:  # dataclass fields: numpydoc ignore=PR02
         written through to its target; a replaced file keeps its
         permissions. Both formats record the format version, the producing
         package and the units. Read it back with
-        :func:`reflexlite.recording.files.load_recording`.
+        :func:`load_recording`.
         """
-        from .files import save_recording
-
         return save_recording(self, path)
 
     # ------------------------------------------------------------------
@@ -291,8 +291,6 @@ class Recording:  # dataclass fields: numpydoc ignore=PR02
             with a stated unit), ``df.attrs["metadata"]`` holds the metadata.
             Needs pandas (``pip install "reflexlite[dataframe]"``).
         """
-        from .dataframe import to_dataframe
-
         return to_dataframe(self)
 
     @classmethod
@@ -317,9 +315,11 @@ class Recording:  # dataclass fields: numpydoc ignore=PR02
             If the frame does not follow the rules; the message names the
             column. See :mod:`reflexlite.recording.dataframe`.
         """
-        from .dataframe import from_dataframe
-
-        return from_dataframe(df, units=units, metadata=metadata)
+        fields = dataframe_fields(df, units=units, metadata=metadata)
+        try:
+            return cls(**fields)
+        except ValueError as exc:
+            raise ValueError(f"DataFrame: {exc}") from None
 
     # ------------------------------------------------------------------
     # Display
@@ -375,3 +375,31 @@ class Recording:  # dataclass fields: numpydoc ignore=PR02
             f"{float(self.time[0]):g}–{float(self.time[-1]):g} s, "
             f"motors=[{short(self.motor_names)}], sensors=[{short(self.sensor_names)}])"
         )
+
+
+def load_recording(path):
+    """Read a recording written in the NPZ or CSV format (:mod:`reflexlite.recording.files`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Source file; the suffix (``.npz`` or ``.csv``, any case) picks the format.
+
+    Returns
+    -------
+    Recording
+        For CSV files ``metadata`` is ``{"source": str(path)}``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``path`` does not exist.
+    ValueError
+        If the suffix is unsupported or the file does not follow the
+        format; the message names the file and what is wrong.
+    """
+    fields, where = read_fields(path)
+    try:
+        return Recording(**fields)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from exc

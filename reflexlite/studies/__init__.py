@@ -10,7 +10,7 @@ it, :func:`first_reflexes` each rule's first reflex command. :func:`run_study`
 runs any of them over many configurations and seeds on a local process pool
 (the sweep's engines) and keeps every record in a cache directory (a sweep
 store), so that the book's pages (and a rebuild) share the runs.
-``stretch_reflex``, ``loop_growth``, ``no_significant_effect``,
+``stretch_reflex``, ``no_significant_effect``,
 ``success_curve``, ``cliff`` and ``half_point`` judge the records.
 
 Every record depends only on its configuration and seed (and the code):
@@ -25,7 +25,7 @@ Modules (every name above is importable from ``reflexlite.studies``):
 
 from .records import first_reflexes, gain_scan, outcome, rule_comparison, twitch_response
 from .runner import run_study
-from .verdicts import cliff, half_point, loop_growth, no_significant_effect, stretch_reflex, success_curve
+from .verdicts import cliff, half_point, no_significant_effect, stretch_reflex, success_curve
 
 __all__ = [  # in the order of the API page: the study functions, the runner, the verdicts
     "twitch_response",
@@ -35,7 +35,6 @@ __all__ = [  # in the order of the API page: the study functions, the runner, th
     "first_reflexes",
     "run_study",
     "stretch_reflex",
-    "loop_growth",
     "no_significant_effect",
     "success_curve",
     "cliff",

@@ -1,7 +1,7 @@
 """The verdicts on the study records: the criteria by which the book's pages and its summary judge them.
 
 :func:`stretch_reflex` is Figure 9's claim on one reflex test,
-:func:`loop_growth` whether a reflex loop's commands grow,
+:func:`reflexlite.experiments.reflex_test.loop_growth` whether a reflex loop's commands grow,
 :func:`no_significant_effect` a Fisher test between groups of seeds;
 :func:`success_curve`, :func:`cliff` and :func:`half_point` read
 Experiment 2's success against the perturbation probability.
@@ -35,25 +35,6 @@ def stretch_reflex(test):
     a = test["activations"]
     return bool(test["fires_during_stretch"] and len(a) > 1 and test["antagonist"][0] < 0 < a[0]
                 and a[1] < a[0] and test["stretch_cm"] < test["passive_stretch_cm"])
-
-
-def loop_growth(commands, windows=8):
-    """Largest ``|command|`` of windows 2 to ``windows`` over the first's: above 1 the commands grow.
-
-    Parameters
-    ----------
-    commands : sequence of float
-        Successive commands of one motor.
-    windows : int
-        How many windows to look at, the first included.
-
-    Returns
-    -------
-    float
-        The ratio; nan when there is no first command or it is 0.
-    """
-    later = [abs(c) for c in commands[1:windows]]
-    return max(later, default=0.0) / abs(commands[0]) if commands and commands[0] else float("nan")
 
 
 def no_significant_effect(base, others, alpha=0.05):
