@@ -7,7 +7,7 @@ from reflexlite import simulate
 from reflexlite.bodies import leg_body
 from reflexlite.model import BodyModel
 from reflexlite.muscles import PhysiologicalParams
-from reflexlite.muscles.physiological import normalized_length
+from reflexlite.muscles.physiological_law import normalized_length
 from reflexlite.simulation.schedule import Schedule
 
 

@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from reflexlite.bodies.hip import LegParams
-from reflexlite.muscles.physiological import (
-    PhysiologicalParams,
+from reflexlite.muscles.physiological import PhysiologicalParams
+from reflexlite.muscles.physiological_law import (
     activation_rate,
     active_force_length,
     force_velocity,

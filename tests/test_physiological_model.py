@@ -13,11 +13,11 @@ import pytest
 from reflexlite import BodyModel, simulate
 from reflexlite.bodies.hip import HIP, BodyParams, LegParams
 from reflexlite.muscles import MUSCLE_MODELS, PhysiologicalParams, muscle_params
-from reflexlite.muscles.physiological import (
+from reflexlite.muscles.physiological import muscle_kernel
+from reflexlite.muscles.physiological_law import (
     activation_rate,
     excitation,
     muscle_force,
-    muscle_kernel,
     passive_energy,
     passive_force_length,
 )

@@ -4,9 +4,9 @@ A contractile element in parallel with a passive elastic element, in series
 with a rigid tendon (Zajac 1989; Millard et al. 2013's rigid-tendon variant;
 MuJoCo's ``muscle``), with first-order activation dynamics: the pure
 functions of :mod:`reflexlite.muscles.physiological_law` state the law
-(geometry, force, activation dynamics; re-exported here);
-:class:`PhysiologicalMuscle` binds it to one path of
-:class:`~reflexlite.model.body_model.HipModel` (``muscle="physiological"``), with the
+(geometry, force, activation dynamics);
+:class:`PhysiologicalMuscle` binds it to one path of a
+:class:`~reflexlite.model.BodyModel` (``muscle="physiological"``), with the
 activation ``a`` a state of the ODE (``act_RQ``, ...).
 
 Command to excitation. The protocol's commands are in the thesis's
@@ -41,22 +41,13 @@ from dataclasses import dataclass, replace
 from .. import _validate as check
 from .law import MuscleLaw
 from .physiological_law import (
-    activation_rate,
-    active_force_length,
     excitation,
-    force_velocity,
     muscle_force,
     normalized_length,
-    normalized_velocity,
     passive_energy,
-    passive_force_length,
 )
 
-__all__ = [
-    "PhysiologicalMuscle", "PhysiologicalParams", "activation_rate", "active_force_length", "excitation",
-    "force_velocity", "muscle_force", "muscle_kernel", "normalized_length", "normalized_velocity",
-    "passive_energy", "passive_force_length",
-]
+__all__ = ["PhysiologicalMuscle", "PhysiologicalParams", "muscle_kernel"]
 
 
 @dataclass(frozen=True)

@@ -4,8 +4,7 @@ Every run file is checked before it is used (:func:`check_record`): its
 layout, the types and ranges of its outcomes, and its key recomputed from
 its own parameters and seed. A file that fails is not used; the sweep
 reports it and computes the run again. The tables built from the run
-records (``results.csv``, ``summary.csv``) are :mod:`reflexlite.sweep.results`
-(re-exported here).
+records (``results.csv``, ``summary.csv``) are :mod:`reflexlite.sweep.results`.
 """
 
 from __future__ import annotations
@@ -22,22 +21,11 @@ from .._version import __version__
 from .grid import EXPERIMENT, SCHEMA, code_fingerprint, run_key
 from .parameters import experiment_config, run_params
 from .results import (
-    COLUMNS,
     COUNTS,
     OUTCOMES,
-    SUMMARY_COLUMNS,
-    csv_text,
-    format_summary,
-    load_results,
-    result_columns,
-    row,
-    summarize,
 )
 
-# the tables' names that lived here before sweep/results.py, for old imports
-__all__ = ["COLUMNS", "COUNTS", "LOCK", "OUTCOMES", "SUMMARY_COLUMNS", "JsonStore", "RunStore",
-           "check_record", "csv_text", "format_summary", "load_results", "locked", "result_columns", "row",
-           "summarize"]
+__all__ = ["LOCK", "JsonStore", "RunStore", "check_record", "locked"]
 
 try:
     import fcntl
