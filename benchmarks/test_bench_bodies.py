@@ -1,10 +1,10 @@
 """The chain's right-hand side and the MuJoCo leg's stepping, timed in one run.
 
 ``right-hand side (bodies)``: one call of a limb's right-hand side
-(:meth:`reflexlite.bodies.limb.Limb.rhs`, Hill muscles, one leg muscle
+(:func:`reflexlite.model.ode.limb_rhs`, Hill muscles, one leg muscle
 active), 1,000 calls a round, for the six-muscle leg (two joints, six
 muscles and four externals) and the thesis's hip as a body (one joint, two
-muscles, two externals), next to :class:`reflexlite.model.body_model.HipModel`'s
+muscles, two externals), next to :class:`reflexlite.model.BodyModel`'s
 right-hand side of both legs. ``MuJoCo leg``: the stepping loop of
 :mod:`mujoco_leg` per simulated second, next to the hip peer on Experiment
 1's schedule.

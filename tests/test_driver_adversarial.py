@@ -294,7 +294,7 @@ def test_each_limb_gets_its_own_states_absolute_tolerances(limbs, closed, monkey
 
 
 def test_reused_buffer_takes_a_list_as_the_fresh_one_does():
-    # Limb.rhs: ``y`` is an ndarray or a list, with or without reuse
+    # limb_rhs: ``y`` is an ndarray or a list, with or without reuse
     model = BodyModel()
     f, g = model.limb_rhs(0, np.zeros(8), reuse=True), model.limb_rhs(0, np.zeros(8))
     np.testing.assert_array_equal(f(0.0, [0.1, 0.0]), g(0.0, [0.1, 0.0]))

@@ -253,7 +253,7 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
         The posture is :meth:`~reflexlite.bodies.chain.Chain.hanging_posture`,
         the limb at rest under gravity and its joint springs with the muscles
         removed: straight down for the thesis's hip (as
-        :class:`reflexlite.model.body_model.HipModel` binds its muscles), the knee a
+        :class:`reflexlite.model.BodyModel` binds its muscles), the knee a
         little flexed on the six-muscle leg, so that every ECCEROBOT cord
         carries its pretension at rest and no Hill muscle is slack.
 

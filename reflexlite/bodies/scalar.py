@@ -71,9 +71,9 @@ def passive_law(gs, inv_h, joint):
     -------
     passive : callable
         ``passive(F, q, w)``: gravity, damping, spring and limits, N m, summed
-        as :class:`reflexlite.model.body_model.HipModel` sums them (``-m g c sin q - b
-        w``, then the rest), so that subtracting the muscles' torques and
-        multiplying by ``1 / h_1`` is its arithmetic, bit for bit.
+        in the hip's order (``-m g c sin q - b w``, then the rest), so that
+        subtracting the muscles' torques and multiplying by ``1 / h_1`` is
+        the hip's arithmetic bit for bit (``tests/hip_oracle.py``).
     inv_h : float
     """
     b, k, q0, lo, hi, kl = _passive_constants(joint)

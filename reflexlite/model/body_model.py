@@ -393,7 +393,7 @@ class BodyModel:
         One-joint limbs (the hip): Brent's method on ``static_torque(side, q)
         = 0`` on ``[-bracket, bracket]`` rad. Longer chains: Newton's method
         from the hanging posture
-        (:func:`reflexlite.expected.rest_posture`). Muscle states as in
+        of the static torques. Muscle states as in
         :meth:`static_torque`.
 
         Parameters

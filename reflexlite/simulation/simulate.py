@@ -1,11 +1,12 @@
 """Integrate a :class:`~reflexlite.model.BodyModel` under a schedule and sample it.
 
 :func:`simulate` is a thin driver over SciPy's ODE solvers (the table
-:data:`reflexlite.simulation.integrators.METHODS`): the activations are piecewise
-constant, so it integrates one interval at a time and restarts the solver at
-every switch, where the right-hand side would otherwise be discontinuous.
-Sensors and motors are sampled on a fixed grid; the sensors are computed
-once, from the states at every sample and the activations in effect there.
+:data:`reflexlite.simulation.integrators.METHODS`): the activations are
+piecewise constant, so it integrates one interval at a time and restarts the
+solver at every switch, where the right-hand side would otherwise be
+discontinuous. Sensors and motors are sampled on a fixed grid; the sensors
+are computed once, from the states at every sample and the activations in
+effect there.
 
 Limbs (``limbs``). The limbs of a body share nothing but gravity, so each is
 an ODE of its own. ``"joint"`` integrates the body's whole state as one ODE,
@@ -13,26 +14,14 @@ restarted at every switch of any muscle. ``"separate"`` integrates each limb
 on its own state, restarted only where one of *its* muscles switches: a
 quiet leg runs through the other leg's twitches in long steps, and a stiff
 drive train's finite-difference Jacobians are the limb's, half the size.
-The samples are the same grid either way. In closed loop the segments are
-common (the controller reads every limb at every sample), and ``"separate"``
-restarts a limb only where its own activations change: a limb whose commands
-hold is integrated ahead (doubling its reach while they hold) and read from
-that run, so the quiet leg of a reflex test is not restarted at every change
-of the stretched leg's commands (Experiment 3, seeds 0-3: motor commands
-identical, sensors within 6e-11, 9 % fewer evaluations in the reflex tests).
-
-What "bit-identical" means for the thesis's hip. ``limbs="joint"`` is, bit
-for bit, the hip model before the bodies were general
-(``tests/test_model_hip.py`` against ``tests/hip_oracle.py``). The default,
-``"separate"``, solves the same equations with other steps, so it differs
-from ``"joint"`` by the solver's tolerance only. Measured (seed 0, largest
-difference over every sampled sensor): Experiment 1's learning stage 1.9e-6 N
-and 7.9e-9 m, its closed-loop reflex tests 1.3e-5 N and 5.0e-9 m (motor
-commands 1.8e-6); Experiment 3's learning stage 2.0e-5 N and 3.1e-10 m, its
-reflex tests 2.2e-4 N and 2.9e-8 m (commands 2.4e-7). These are the sizes of
-each path's own error against a tight reference (``DEFAULTS``). The learned
-signs and the connectivity checks are identical on seeds 0 to 7 of both
-experiments (8 seeds each).
+The samples are the same grid either way, and the two agree within the
+solver's tolerance. In closed loop the segments are common (the controller
+reads every limb at every sample), and ``"separate"`` restarts a limb only
+where its own activations change: a limb whose commands hold is integrated
+ahead (doubling its reach while they hold) and read from that run.
+``limbs="joint"`` on the thesis's hip is, operation for operation, the hip
+model it was before bodies were general (``tests/test_bodies_hip.py`` checks
+it bit for bit against ``tests/hip_oracle.py``).
 
 Sampling convention. Sample ``k`` at ``t_k = k / sample_rate`` holds the
 motor command that is applied on ``[t_k, t_k+1)`` and the sensor values read
@@ -40,16 +29,21 @@ just *before* that command takes effect (a sample-and-hold controller reads,
 then writes). Lengths are continuous, so this only matters for the Hill
 force, which follows its activation instantly: a twitch that starts at
 ``t_k`` shows in the motor column at sample ``k`` and in the force from
-sample ``k + 1``.
+sample ``k + 1``. (Sample 0 of an open-loop run reads the state at 0 with
+the first command, which nothing precedes.)
 
 Closed loop. A ``controller(t, sensors)`` is called at every sample but the
 last (after which nothing is applied) with the sensor row just read; it
-returns the four leg-motor commands for the next sample interval, which
+returns the leg motors' commands for the next sample interval, which
 replace the schedule's leg-muscle levels (the external muscles keep following
 the schedule). The solver is restarted only where the command changes: the
 driver integrates a few samples ahead, hands the controller each sample row
 in turn, and cuts the segment at the first sample whose command differs
 (the samples past the cut are integrated again under the new command).
+
+The defaults (:data:`DEFAULTS`) were chosen by measurement against tight
+reference solutions; ``benchmarks/results.md`` has the numbers and
+``tests/test_fast_paths.py`` holds them to it.
 """
 
 from __future__ import annotations
@@ -69,28 +63,15 @@ from .schedule import Schedule
 #: Ways to integrate a body's limbs (the module docstring).
 LIMBS = ("joint", "separate")
 
-#: Default method and tolerances per leg-muscle model, chosen by measurement
-#: (``benchmarks/results.md``): ``"odeint"``, ODEPACK's LSODA stepping in
-#: Fortran, is 2 to 3 times faster than any :func:`scipy.integrate.solve_ivp`
-#: method, whose Python step loop costs more than the right-hand side. For the
-#: Hill body its rtol is 1e-7 (atol 1e-8), ten times tighter than the 1e-6
-#: that DOP853 needed, because LSODA's error control is looser: there it costs
-#: 15 % more evaluations than at 1e-6 and is as accurate as DOP853 was
-#: (Experiment 1's learning stage against an rtol 1e-10 solution: forces
-#: within 2e-6 N, lengths within 2e-8 m; LSODA at 1e-6: 1.2e-5 N, 2.5e-7 m).
-#: The ECCEROBOT drive train (time constants near
-#: 1 ms, stiff) is what LSODA's BDF mode is for; at rtol 1e-6 its forces are
-#: within 1e-4 N and lengths within 1e-9 m. Its absolute tolerance is per
-#: state (``atol`` a mapping from state-name prefix to tolerance): 1e-9 but for
-#: the spool speeds ``w_*``, 1e-6 rad/s. A spool speed is a fast state (the
-#: motor's friction relaxes it within about 1 ms): its error does not
-#: accumulate into the slow ones, and holding it to 1e-9 rad/s near standstill
-#: only shortens the steps. Experiment 3's learning stage: 27 % fewer
-#: evaluations (51,763 -> 37,623), forces within 6.1e-5 N of an rtol 1e-10
-#: solution (9.2e-5 N at 1e-9 everywhere), lengths within 1e-9 m both ways;
-#: a closed-loop reflex test within 1.4e-4 N of a Radau rtol 1e-9 run (3.0e-4 N).
-#: The learned signs are the reference's (``tests/test_fast_paths.py``).
-#: Every other method of :data:`reflexlite.simulation.integrators.METHODS` stays selectable.
+#: Default method and tolerances per leg-muscle model. ``"odeint"`` (ODEPACK's LSODA stepping in
+#: Fortran) is 2 to 3 times faster than any :func:`scipy.integrate.solve_ivp` method, whose Python step
+#: loop costs more than the right-hand side; LSODA switches to BDF where a law is stiff (the ECCEROBOT
+#: drive train, time constants near 1 ms). The Hill body's rtol is 1e-7, ten times tighter than
+#: DOP853 needed, because LSODA's error control is looser. The ECCEROBOT body's absolute tolerance is
+#: per state (``atol`` a mapping from state-name prefix to tolerance): 1e-9, but 1e-6 rad/s for the
+#: spool speeds ``w_*``, a fast state (the motor's friction relaxes it within about 1 ms) whose error
+#: does not accumulate into the slow ones. Every other method of
+#: :data:`reflexlite.simulation.integrators.METHODS` stays selectable.
 DEFAULTS = {
     "hill": {"method": "odeint", "rtol": 1e-7, "atol": 1e-8, "limbs": "separate"},
     "eccerobot": {"method": "odeint", "rtol": 1e-6, "atol": {"": 1e-9, "w_": 1e-6}, "limbs": "separate"},
@@ -99,14 +80,12 @@ DEFAULTS = {
     # Experiment 1 (70 000 evaluations) and is within 4e-6 N and 4e-7 m of rtol 1e-10.
     "physiological": {"method": "odeint", "rtol": 1e-6, "atol": 1e-9, "limbs": "separate"},
 }
-#: (A muscle model without an entry gets the ECCEROBOT one with one atol of 1e-9
-#: for every state, :data:`UNKNOWN_MUSCLE`: LSODA switches to BDF wherever a law
-#: turns out stiff, and its states' names say nothing of their scales.)
+#: A muscle model without an entry gets the ECCEROBOT one with one atol of 1e-9 for every state:
+#: LSODA switches to BDF wherever a law turns out stiff, and its states' names say nothing of their
+#: scales.
 UNKNOWN_MUSCLE = {**DEFAULTS["eccerobot"], "atol": 1e-9}
-#: Tolerances of any other method chosen without ``rtol``/``atol``: those of the
-#: defaults before issue 12 (DOP853 for Hill, LSODA through solve_ivp for
-#: ECCEROBOT), so that ``method="DOP853"`` is exactly that old path.
-#: Such a method also integrates the limbs jointly by default, as before issue 13.
+#: Tolerances of any other method chosen without ``rtol``/``atol`` (DOP853 and LSODA through
+#: solve_ivp are accurate there), which integrates the limbs jointly unless ``limbs`` says otherwise.
 OTHER_TOLERANCES = {"rtol": 1e-6, "atol": 1e-9, "limbs": "joint"}
 
 #: Groups of extra channels :func:`simulate` can record besides a body's sensors: ``"kinematics"``
@@ -206,7 +185,7 @@ def simulate(
     Parameters
     ----------
     model : BodyModel
-        Body and muscles (:class:`~reflexlite.model.body_model.HipModel` for the thesis's hip).
+        Body and muscles (``BodyModel()``: the thesis's hip).
     schedule : Schedule
         Activations of all the model's muscles over time (its columns are
         ``model.names.actuators``).

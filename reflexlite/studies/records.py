@@ -208,7 +208,7 @@ def first_reflexes(config, seed, *, muscles=HIP.leg, matched=()):
 
     The first window is gain-free in sign (:func:`reflexlite.studies.rules_compared.first_window`),
     so rules whose ``Q`` are on different scales compare there. For the
-    muscles in ``matched`` the whole reflex test (:func:`~reflexlite.experiments.run.reflex_test`)
+    muscles in ``matched`` the whole reflex test (:func:`~reflexlite.experiments.reflex_test.reflex_test`)
     is run as well, with each rule's gain set so that its first command
     equals the thesis rule's.
 

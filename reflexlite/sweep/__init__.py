@@ -16,7 +16,7 @@ Command line::
                      [--workers N | --scheduler ADDRESS] [--retry-errors] [--quiet]
 
 The axes are the fields of the experiment's parameter records
-(:class:`~reflexlite.experiments.run.ExperimentConfig` and its
+(:class:`~reflexlite.experiments.config.ExperimentConfig` and its
 :class:`~reflexlite.protocol.ProtocolParams`; :mod:`reflexlite.sweep.parameters`): every field
 that holds a number, a string or a bool, under its own name with dashes
 (``--noise-duration``, ``--sample-rate``, ``--method`` ...), except ``p``

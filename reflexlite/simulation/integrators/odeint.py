@@ -9,15 +9,11 @@ into Python only for the right-hand side. LSODA uses Adams methods while the
 Hill body is not stiff and switches to BDF where the ECCEROBOT drive train is.
 
 Integrating each leg on its own (:func:`reflexlite.simulation.simulate.simulate`'s
-``limbs="separate"``, the default since issue 13) costs more evaluations on
-the Hill body (Experiment 1's learning stage: 101,000 against 69,000: each
-leg takes about as many steps as the pair) but each costs half, and it is 10
-to 15 % faster; on the stiff ECCEROBOT body it saves evaluations as well
-(51,000 against 59,000: the finite-difference Jacobians are the leg's, 6
-columns instead of 12) and halves the learning stage's time.
-
-Accuracy: see :data:`reflexlite.simulation.simulate.DEFAULTS` and
-``tests/test_fast_paths.py``.
+``limbs="separate"``) costs more evaluations on the Hill body (each leg takes
+about as many steps as the pair) but each costs half; on the stiff ECCEROBOT
+body it saves evaluations as well (the finite-difference Jacobians are the
+leg's, half the columns). ``benchmarks/results.md`` has the measurements;
+the accuracy is :data:`reflexlite.simulation.simulate.DEFAULTS`'.
 """
 
 from __future__ import annotations
@@ -59,5 +55,5 @@ def integrate(f, a, b, y, t_eval, rtol, atol):
 
 #: ODEPACK's wrapper copies ``f``'s result into its own array before it calls
 #: ``f`` again, so ``f`` may return one buffer it overwrites
-#: (:meth:`reflexlite.bodies.limb.Limb.rhs`'s ``reuse``).
+#: (:func:`reflexlite.model.ode.limb_rhs`'s ``reuse``).
 integrate.copies_result = True
