@@ -63,7 +63,7 @@ def of_limbs(limbs, leg, external, *, antagonist, stretcher, label):
 
 
 def knee_leg():
-    """A two-joint, six-muscle leg per side (issue 13's body), named as that body will name them."""
+    """A two-joint, six-muscle leg per side (the six-muscle leg's muscles), named side first."""
     return of_limbs(
         ("R", "L"), ("HF", "HE", "KF", "KE", "HAM", "RF"), ("E1", "E2"),
         antagonist={"HF": "HE", "HE": "HF", "KF": "KE", "KE": "KF", "HAM": "RF", "RF": "HAM"},

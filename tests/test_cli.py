@@ -8,12 +8,22 @@ import numpy as np
 import pytest
 
 from reflexlite import load_recording
-from reflexlite.cli import main
+from reflexlite.cli import EXIT_CODES, build_parser, main
 
 
 def run_cli(*args):
     return subprocess.run([sys.executable, "-m", "reflexlite.cli", *map(str, args)],
                           capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture
+def rec_dir(short_recording):
+    return short_recording
+
+
+def _cli(*args, **kwargs):
+    return subprocess.run([sys.executable, "-m", "reflexlite", *map(str, args)], capture_output=True, text=True,
+                          timeout=600, **kwargs)
 
 
 def test_experiment_1_writes_everything(tmp_path):
@@ -123,3 +133,30 @@ def test_bad_input_through_the_console_entry_point(tmp_path):
     proc = run_cli("learn", tmp_path / "missing.npz")
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "missing.npz" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_exit_codes_are_documented_in_help_and_readme():
+    from pathlib import Path
+
+    helps = [build_parser().format_help()]
+    sub = build_parser()._subparsers._group_actions[0].choices
+    helps += [sub[name].format_help() for name in ("experiment", "learn", "animate")]
+    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    for code in EXIT_CODES:
+        for text in helps:
+            assert f"{code:>3}  " in text
+        assert f"| {code} |" in readme
+
+
+def test_an_internal_error_is_one_line_and_exit_4(rec_dir, monkeypatch, capsys):
+    from reflexlite import cli
+
+    monkeypatch.setattr(cli, "_run_learn", lambda args, out: {}["missing"])
+    assert main(["learn", str(rec_dir / "rec.npz")]) == 4
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("reflexlite: internal error: KeyError")
+
+
+def test_exit_2_for_bad_usage_through_the_console_script():
+    proc = _cli("learn")
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1

@@ -1,5 +1,6 @@
-"""The animation: the drawn body matches the model's geometry, the matrix grows into the full fit,
-files are complete and offline."""
+"""The animation: the drawn body matches the model's geometry (the hip and the six-muscle leg), the matrix
+grows into the full fit, the files are what was asked for.
+"""
 
 import base64
 import io
@@ -12,11 +13,15 @@ from hip_oracle import insertion_position
 from PIL import Image
 
 from reflexlite import BodyModel, Recording, Schedule, simulate
+from reflexlite.bodies import leg_body
 from reflexlite.bodies.hip import HIP
+from reflexlite.bodies.paths import path_length
+from reflexlite.cli import main
 from reflexlite.figures import player
 from reflexlite.figures.animation import animate
-from reflexlite.figures.pose import BodyLayout, LimbPose
+from reflexlite.figures.pose import BodyLayout, LimbPose, layout_from_metadata
 from reflexlite.learning import ConnectivityLearner
+from reflexlite.muscles import HillParams
 from reflexlite.protocol import ProtocolParams, learning_schedule
 
 
@@ -32,6 +37,14 @@ def learning():
     """A short learning stage (5 s of noise, 6 twitches) with the hip angles recorded."""
     plan = learning_schedule(ProtocolParams(noise_duration=5.0, settle=2.0, n_smt=6, smt_wait=4.0), seed=2)
     return plan, simulate(BodyModel(), plan.schedule, extra=("kinematics",))
+
+
+@pytest.fixture(scope="module")
+def leg_twitch():
+    model = BodyModel(leg_body(), HillParams())
+    schedule = Schedule.from_segments([(0.5, {}), (0.5, {"RRF": 2.0, "LHAM": 2.0}), (1.5, {})],
+                                      model.names.actuators)
+    return simulate(model, schedule, extra=("kinematics",))
 
 
 def test_drawn_leg_matches_the_geometry_at_the_recorded_angle(twitch):
@@ -251,3 +264,60 @@ def test_the_eccerobot_body_animates_too():
         tip = anim.pose(k, limb="R").chain[-1]
         q = rec.channel("q_R")[k]
         np.testing.assert_allclose(tip, [0.4 * np.sin(q), -0.4 * np.cos(q)], atol=1e-9)
+
+
+def test_the_recorded_leg_brings_its_own_layout(leg_twitch):
+    layout = layout_from_metadata(leg_twitch.metadata)
+    assert isinstance(layout, BodyLayout) and layout.limbs == ("R", "L")
+    assert layout.angle_channels("R") == ("q_Rhip", "q_Rknee")
+    assert all(c in leg_twitch.sensor_names for c in layout.angle_channels("L"))
+    assert layout.muscles("R")[:6] == ("RHF", "RHE", "RKE", "RKF", "RRF", "RHAM")
+    from reflexlite import BodyModel
+
+    hip = simulate(BodyModel(), Schedule.constant(0.5))
+    assert isinstance(layout_from_metadata(hip.metadata), BodyLayout)
+    assert layout_from_metadata({}) is None
+    with pytest.raises(ValueError, match="limb"):
+        layout.pose("X", [0.0, 0.0])
+    with pytest.raises(ValueError, match="2 joint angles"):
+        layout.pose("R", [0.0])
+
+
+def test_drawn_leg_matches_the_geometry(leg_twitch):
+    layout = layout_from_metadata(leg_twitch.metadata)
+    limb = leg_body().limb("R")
+    k = 30
+    q = [float(leg_twitch.channel(c)[k]) for c in layout.angle_channels("R")]
+    pose = layout.pose("R", q)
+    thigh, shank = limb.chain.lengths
+    # hip at the origin, knee one thigh below it along the thigh, foot one shank further
+    np.testing.assert_allclose(pose.chain[0], [0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(pose.chain[1] - pose.chain[0]), thigh, rtol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(pose.chain[2] - pose.chain[1]), shank, rtol=1e-12)
+    np.testing.assert_allclose(pose.chain[1], [thigh * np.sin(q[0]), -thigh * np.cos(q[0])], atol=1e-12)
+    # every muscle's drawn polyline is as long as the recorded muscle
+    for m in ("RHF", "RKE", "RRF", "RHAM"):
+        drawn = np.sum(np.linalg.norm(np.diff(pose.muscles[m], axis=0), axis=1))
+        assert drawn == pytest.approx(float(leg_twitch.channel(f"L_{m}")[k]), rel=1e-9)
+        assert drawn == pytest.approx(path_length(limb.path(m[1:]), limb.chain, q), rel=1e-12)
+    assert len(pose.muscles["RRF"]) == 3  # over its via point (the patella)
+
+
+def test_the_leg_animates_and_its_muscles_follow_the_twitch(leg_twitch):
+    anim = animate(leg_twitch, fps=4, dpi=30)
+    assert anim.n_frames == 11
+    k = 3  # t = 0.75 s: RRF twitching
+    anim.draw(k)
+    arts = anim.limb_artists[0]["R"]["muscles"]
+    assert arts["RRF"].get_linewidth() > arts["RHE"].get_linewidth()
+    assert anim.pose(k, limb="R").chain.shape == (3, 2)
+
+
+def test_cli_animates_a_leg_recording(leg_twitch, tmp_path, capsys):
+    path = tmp_path / "leg.npz"
+    leg_twitch.save(path)
+    out = tmp_path / "leg.gif"
+    assert main(["animate", str(path), "--out", str(out), "--fps", "4", "--dpi", "30"]) == 0
+    assert "wrote" in capsys.readouterr().out
+    with Image.open(out) as gif:
+        assert gif.n_frames == 11

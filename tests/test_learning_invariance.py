@@ -1,35 +1,34 @@
-"""Invariance of the learned signs, per rule (issue 10, item 5), and where they fail.
+"""Invariance of the learned signs, per rule, and where they fail.
 
 Recordings: the Hill and ECCEROBOT hips simulated here (12 twitches, 20 s
 waits) and the MuJoCo muscle-hip fixtures of ``tests/data``. Properties:
 
-(a) a sensor delay of 0-3 samples: the sensor columns shifted by ``d``
-    samples (exactly what a delayed sensor records);
-(c) force scales from 3 to 1000 N: (c1) the force sensor's gain, so that the
-    largest recorded force is 3 to 1000 N; (c2) the muscles' strength, the
-    Hill muscle's isometric twitch force from 3 to 1000 N, simulated;
-(d) sampling at 20-200 Hz, simulated, with lags in seconds (thesis: 0.25 s,
-    differential: 0.5 s; the Hebbian rule has none).
-
-(b) activation time constants of 5-60 ms: the physiological muscle's
-    ``tau_act`` and ``tau_deact``, each anywhere in 5-60 ms, simulated, against
-    the physiological table (its inhibitory antagonist-force connections
-    included, :mod:`reflexlite.expected.thesis`); on the MuJoCo hip,
-    ``benchmarks/test_mujoco_muscle_hip.py`` checks it too (needs MuJoCo);
+- delay: a sensor delay of 0-3 samples, the sensor columns shifted by ``d``
+  samples (exactly what a delayed sensor records);
+- tau: activation time constants of 5-60 ms, the physiological muscle's
+  ``tau_act`` and ``tau_deact``, each anywhere in 5-60 ms, simulated, against
+  the physiological table (its inhibitory antagonist-force connections
+  included, :mod:`reflexlite.expected.thesis`); on the MuJoCo hip,
+  ``benchmarks/test_mujoco_muscle_hip.py`` checks it too (needs MuJoCo);
+- gain and strength: force scales from 3 to 1000 N, the force sensor's gain
+  (the largest recorded force 3 to 1000 N) and the muscles' strength (the
+  Hill muscle's isometric twitch force from 3 to 1000 N, simulated);
+- rate: sampling at 20-200 Hz, simulated, with lags in seconds (thesis:
+  0.25 s, differential: 0.5 s; the Hebbian rule has none).
 
 What holds (seeds and rates as drawn below):
 
 =============  =====================  ==========================  ===========
 property       thesis                 differential                hebbian
 =============  =====================  ==========================  ===========
-(a) delay      Hill, ECCEROBOT; not   all bodies                  all bodies
+delay          Hill, ECCEROBOT; not   all bodies                  all bodies
                the MuJoCo hip
-(b) tau        no: the own force's    signs invariant, but the    yes
+tau            no: the own force's    signs invariant, but the    yes
                sign flips for         antagonist forces missed
                tau_deact >= 20 ms     at every tau
-(c1) gain      yes                    yes                         yes
-(c2) strength  up to 50 N             up to 300 N                 3-1000 N
-(d) rate       no (see below)         20-33 Hz                    20-200 Hz
+gain           yes                    yes                         yes
+strength       up to 50 N             up to 300 N                 3-1000 N
+rate           no (see below)         20-33 Hz                    20-200 Hz
 =============  =====================  ==========================  ===========
 
 The failures are stated as such below, each with its counterexample.
@@ -104,23 +103,23 @@ def with_force_gain(rec, peak):
 NONE = (0, 0, 0)
 
 # --------------------------------------------------------------------------
-# (a) sensor delay
+# sensor delay
 # --------------------------------------------------------------------------
 
 
 @CHEAP
 @given(delay=st.integers(0, 3), muscle=st.sampled_from(["hill", "eccerobot"]), rule=st.sampled_from(sorted(RULES)))
-def test_a_delay_every_rule_on_the_reflexlite_hip(delay, muscle, rule):
+def test_a_sensor_delay_leaves_every_rules_signs_on_the_simulated_hip(delay, muscle, rule):
     assert errors(delayed(simulated(muscle), delay), rule, muscle) == NONE
 
 
 @CHEAP
 @given(delay=st.integers(0, 3), name=st.sampled_from(MUJOCO), rule=st.sampled_from(["differential", "hebbian"]))
-def test_a_delay_differential_and_hebbian_on_the_mujoco_hip(delay, name, rule):
+def test_a_sensor_delay_leaves_the_differential_and_hebbian_signs_on_the_mujoco_hip(delay, name, rule):
     assert errors(delayed(fixture(name), delay), rule, "eccerobot") == NONE
 
 
-def test_a_delay_limitation_thesis_on_the_mujoco_hip():
+def test_the_thesis_rule_on_the_delayed_mujoco_hip_is_a_known_limitation():
     """The thesis rule's signs change with the sensor delay on the MuJoCo hip.
 
     Counterexample ``mujoco_hip_after_seed0.csv``: undelayed, all four
@@ -135,7 +134,7 @@ def test_a_delay_limitation_thesis_on_the_mujoco_hip():
 
 
 # --------------------------------------------------------------------------
-# (b) activation time constants
+# activation time constants
 # --------------------------------------------------------------------------
 
 
@@ -158,7 +157,7 @@ TAU_MS = st.integers(5, 60)
 
 @SIMULATING
 @given(tau_act=TAU_MS, tau_deact=TAU_MS, seed=st.integers(0, 2))
-def test_b_time_constants_hebbian(tau_act, tau_deact, seed):
+def test_activation_time_constants_leave_the_hebbian_signs(tau_act, tau_deact, seed):
     """Every sign right at any time constants (seeds 0-2).
 
     Seed 3's 12 twitches lose one antagonist-force connection at every time
@@ -170,7 +169,7 @@ def test_b_time_constants_hebbian(tau_act, tau_deact, seed):
 
 @SIMULATING
 @given(tau_act=TAU_MS, tau_deact=TAU_MS, seed=st.integers(0, 2))
-def test_b_time_constants_differential_signs_invariant(tau_act, tau_deact, seed):
+def test_activation_time_constants_leave_the_differential_signs(tau_act, tau_deact, seed):
     """The differential rule's signs do not depend on the time constants, but miss the antagonist forces.
 
     Documented limitation: the stretched antagonist's passive force is 5 % of
@@ -189,12 +188,12 @@ def test_b_time_constants_differential_signs_invariant(tau_act, tau_deact, seed)
 
 @SIMULATING
 @given(tau_act=TAU_MS, tau_deact=st.integers(5, 15), seed=st.integers(0, 2))
-def test_b_time_constants_thesis_with_a_fast_deactivation(tau_act, tau_deact, seed):
+def test_the_thesis_rule_is_right_with_a_fast_deactivation(tau_act, tau_deact, seed):
     """With ``tau_deact <= 15 ms`` the thesis rule gets every sign it finds right (antagonist forces missing)."""
     assert errors(physiological(tau_act, tau_deact, seed), "thesis", "physiological") == (0, 4, 0)
 
 
-def test_b_time_constants_limitation_thesis():
+def test_the_thesis_rule_with_a_slow_deactivation_is_a_known_limitation():
     """The thesis rule's reverse myotatic sign depends on the deactivation time constant.
 
     Counterexamples (seed 0): ``tau_deact = 5 ms`` (any ``tau_act``): every
@@ -218,14 +217,14 @@ def test_b_time_constants_limitation_thesis():
 
 
 # --------------------------------------------------------------------------
-# (c) force scale
+# force scale
 # --------------------------------------------------------------------------
 
 
 @CHEAP
 @given(peak=st.floats(3.0, 1000.0), body=st.sampled_from(["hill", "eccerobot", *MUJOCO]),
        rule=st.sampled_from(sorted(RULES)))
-def test_c1_force_sensor_gain_leaves_every_rules_signs(peak, body, rule):
+def test_a_force_sensor_gain_leaves_every_rules_signs(peak, body, rule):
     rec = simulated(body) if body in ("hill", "eccerobot") else fixture(body)
     base = np.sign(learn(rec, rule).Q_)
     np.testing.assert_array_equal(np.sign(learn(with_force_gain(rec, peak), rule).Q_), base)
@@ -233,7 +232,7 @@ def test_c1_force_sensor_gain_leaves_every_rules_signs(peak, body, rule):
 
 @SIMULATING
 @given(force=st.floats(3.0, 1000.0), seed=st.integers(0, 4))
-def test_c2_muscle_strength(force, seed):
+def test_muscle_strength_leaves_the_signs_up_to_each_rules_limit(force, seed):
     rec = simulated("hill", seed, force=round(force, 1))
     assert errors(rec, "hebbian", "hill") == NONE
     if force <= 300.0:
@@ -242,7 +241,7 @@ def test_c2_muscle_strength(force, seed):
         assert errors(rec, "thesis", "hill") == NONE
 
 
-def test_c2_strength_limitation_thesis():
+def test_the_thesis_rule_with_strong_muscles_is_a_known_limitation():
     """Thesis rule, Hill muscles with a 300 N isometric twitch (seed 0): 10 of 12 connections missing.
 
     The noise phase's contractions (a tenth of a twitch, as the thesis
@@ -256,13 +255,13 @@ def test_c2_strength_limitation_thesis():
 
 @pytest.mark.xfail(strict=True, reason="documented limitation: at 1000 N the differential rule loses one Hill "
                    "force connection in seeds 0 and 1 (|Q| = 0.17, 0.18 < 0.2; seed 4 fails from 500 N)")
-def test_c2_strength_limitation_differential():
+def test_the_differential_rule_with_strong_muscles_is_a_known_limitation():
     for seed in range(5):
         assert errors(simulated("hill", seed, force=1000.0), "differential", "hill") == NONE
 
 
 # --------------------------------------------------------------------------
-# (d) sampling rate
+# sampling rate
 # --------------------------------------------------------------------------
 
 
@@ -271,13 +270,13 @@ RATES = (20.0, 25.0, 33.0, 40.0, 50.0, 75.0, 100.0, 125.0, 150.0, 200.0)
 
 @SIMULATING
 @given(rate=st.sampled_from(RATES), seed=st.integers(0, 5), muscle=st.sampled_from(["hill", "eccerobot"]))
-def test_d_rate_hebbian(rate, seed, muscle):
+def test_the_sample_rate_leaves_the_hebbian_signs(rate, seed, muscle):
     assert errors(simulated(muscle, seed, rate), "hebbian", muscle, rate) == NONE
 
 
 @SIMULATING
 @given(rate=st.sampled_from((20.0, 25.0, 33.0)), seed=st.integers(0, 5))
-def test_d_rate_differential_at_low_rates(rate, seed):
+def test_low_sample_rates_leave_the_differential_signs(rate, seed):
     assert errors(simulated("hill", seed, rate), "differential", "hill", rate) == NONE
 
 
@@ -285,12 +284,12 @@ def test_d_rate_differential_at_low_rates(rate, seed):
                    "gives the differential rule false cross-leg length connections in some seeds: |Q| of a "
                    "smooth sensor grows with the rate (max |dS| per sample shrinks), e.g. M_LB -> L_RB "
                    "0.058 at 20 Hz, 0.37 at 125 Hz (seed 2)")
-def test_d_rate_limitation_differential():
+def test_the_differential_rule_at_high_rates_is_a_known_limitation():
     for seed in range(6):
         assert errors(simulated("hill", seed, 125.0), "differential", "hill", 125.0) == NONE
 
 
-def test_d_rate_limitation_thesis():
+def test_the_thesis_rule_at_high_rates_is_a_known_limitation():
     """The thesis rule is not rate invariant on the Hill hip (seed 0); two counterexamples.
 
     - 33 Hz: a twitch's 0.5 s is 16.5 samples, so the force's step is split

@@ -1,4 +1,4 @@
-"""Every bad input named: one line, the right exit status, nothing created or changed (issue 11).
+"""Every bad input named: one line, the right exit status, nothing created or changed.
 
 One table of cases over the command line (run in-process through
 ``reflexlite.cli.main``, which is what the console script calls) and the

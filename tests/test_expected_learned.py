@@ -29,7 +29,7 @@ from dataclasses import replace
 import numpy as np
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
-from test_prediction import random_leg as prediction_random_leg
+from test_expected_prediction import random_leg as prediction_random_leg
 
 from reflexlite.bodies import Chain, PlanarBody, leg_limb
 from reflexlite.expected import predict

@@ -1,4 +1,4 @@
-"""Fast paths give the reference's answers (issues 5 and 12). No timing here: speed lives in benchmarks/."""
+"""The simulator's default (fast) paths give the tight references' answers; speed lives in benchmarks/."""
 
 import math
 
@@ -112,7 +112,7 @@ def test_methods_table_and_recorded_method():
     solver = simulate(model, schedule).metadata["solver"]
     assert solver == {"method": "odeint", "rtol": 1e-7, "atol": 1e-8, "limbs": "separate", "nfev": solver["nfev"]}
     old = simulate(model, schedule, method="DOP853").metadata["solver"]
-    assert old["method"] == "DOP853" and old["limbs"] == "joint"  # the path before issue 13
+    assert old["method"] == "DOP853" and old["limbs"] == "joint"  # the joint path, the hip's as it was
     with pytest.raises(ValueError, match="method"):
         simulate(model, schedule, method="odeint2")
 

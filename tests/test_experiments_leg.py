@@ -1,4 +1,4 @@
-"""Reflexes on the six-muscle leg (issue 13, item 6) and ``--body`` (item 7).
+"""Experiments on the six-muscle leg: the table its mechanics predict, its reflexes, and ``--body``.
 
 Experiment 1 on the leg, seed 0: the learned table is checked against the
 table the leg's mechanics predict, and each of the twelve leg muscles is
