@@ -1,4 +1,4 @@
-"""Test configuration: a deterministic hypothesis profile for CI.
+"""Test configuration: a deterministic hypothesis profile for CI, and the browser tests on request.
 
 Locally, hypothesis draws new examples on every run (and keeps failures in
 ``.hypothesis/``). Under CI (the ``CI`` environment variable set, as
@@ -14,6 +14,20 @@ from hypothesis import settings
 settings.register_profile("ci", derandomize=True, print_blob=True)
 if os.environ.get("CI"):
     settings.load_profile("ci")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Leave the browser tests out unless ``-m`` asks for them (they need a built book and Chromium).
+
+    So ``pytest`` and ``pytest -m "not slow"`` (the inner loop) run the same
+    tests but the slow ones, and ``pytest -m browser`` runs the browser tests.
+    """
+    if "browser" in (config.getoption("markexpr") or ""):
+        return
+    browser = [item for item in items if item.get_closest_marker("browser")]
+    if browser:
+        config.hook.pytest_deselected(items=browser)
+        items[:] = [item for item in items if not item.get_closest_marker("browser")]
 
 
 @pytest.fixture(scope="session")

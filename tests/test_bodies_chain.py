@@ -107,6 +107,7 @@ def test_limits_and_springs_of_the_scalar_law_match_the_operator_form():
 # -- energy ---------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_passive_undamped_leg_conserves_energy_over_ten_seconds():
     # gravity, the knee spring and the Hill muscles' passive springs; a large chaotic swing
     f, laws = hill_limb_rhs(UNDAMPED)
@@ -120,6 +121,7 @@ def test_passive_undamped_leg_conserves_energy_over_ten_seconds():
     assert np.ptp(sol.y[1]) > 1.0  # the knee did swing
 
 
+@pytest.mark.slow
 def test_joint_limits_are_conservative():
     # thrown into the knee's hyperextension limit; the limit potential closes the energy balance
     f, laws = hill_limb_rhs(UNDAMPED)

@@ -67,6 +67,7 @@ def _fd_derivative(origin, insertion, q, h=1e-6):
     return (path_length(origin, insertion, q + h) - path_length(origin, insertion, q - h)) / (2 * h)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("body_name", list(BODIES))
 @pytest.mark.parametrize("muscle_name", list(MUSCLES))
 def test_limb_right_hand_sides_are_the_hip_models_bit_for_bit(body_name, muscle_name):
@@ -156,6 +157,7 @@ def test_state_layout_rest_state_and_equilibria_are_the_oracles(body_name, muscl
     assert new.names == HIP
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("body_name", "muscle_name"), CASES)
 def test_right_hand_side_and_sensors_are_the_oracles_bit_for_bit(body_name, muscle_name):
     new, old = models(body_name, muscle_name)

@@ -26,6 +26,7 @@ def _cli(*args, **kwargs):
                           timeout=600, **kwargs)
 
 
+@pytest.mark.slow
 def test_experiment_1_writes_everything(tmp_path):
     out = tmp_path / "exp1"
     proc = run_cli("experiment", "1", "--seed", "1", "--out", out)
@@ -50,6 +51,7 @@ def test_experiment_1_writes_everything(tmp_path):
     assert not list(out.glob(".*"))  # no temporary files left
 
 
+@pytest.mark.slow
 def test_experiment_2_and_3_without_figures(tmp_path):
     assert main(["experiment", "2", "--p", "0.1", "--seed", "2", "--out", str(tmp_path / "e2"), "--no-figures"]) == 0
     assert json.loads((tmp_path / "e2" / "connectivity.json").read_text())["perturbation_probability"] == 0.1
@@ -129,6 +131,7 @@ def test_bad_inputs_exit_2_with_one_line(tmp_path, short_recording, capsys):
     assert not (tmp_path / "x").exists()
 
 
+@pytest.mark.slow
 def test_bad_input_through_the_console_entry_point(tmp_path):
     proc = run_cli("learn", tmp_path / "missing.npz")
     assert proc.returncode == 2
@@ -157,6 +160,7 @@ def test_an_internal_error_is_one_line_and_exit_4(rec_dir, monkeypatch, capsys):
     assert len(lines) == 1 and lines[0].startswith("reflexlite: internal error: KeyError")
 
 
+@pytest.mark.slow
 def test_exit_2_for_bad_usage_through_the_console_script():
     proc = _cli("learn")
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1

@@ -20,6 +20,7 @@ def recordings(tmp_path_factory):
     return folder
 
 
+@pytest.mark.slow
 def test_animate_writes_a_gif_with_the_requested_frames(recordings, tmp_path, capsys):
     out = tmp_path / "twitch.gif"
     argv = ["animate", str(recordings / "twitch.npz"), "--out", str(out), "--start", "0.5", "--stop", "2.5",
@@ -30,6 +31,7 @@ def test_animate_writes_a_gif_with_the_requested_frames(recordings, tmp_path, ca
         assert gif.n_frames == 11 and gif.info["duration"] == 200
 
 
+@pytest.mark.slow
 def test_animate_html_and_matrix(recordings, tmp_path):
     out = tmp_path / "twitch.html"
     assert main(["animate", str(recordings / "twitch.npz"), "--out", str(out), "--fps", "2", "--dpi", "30",
@@ -38,6 +40,7 @@ def test_animate_html_and_matrix(recordings, tmp_path):
     assert page.count("data:image/png;base64") == 7 and "http" not in page
 
 
+@pytest.mark.slow
 def test_animate_csv_warns_about_the_default_body(recordings, tmp_path, capsys):
     out = tmp_path / "csv.gif"
     assert main(["animate", str(recordings / "twitch.csv"), "--out", str(out), "--fps", "1", "--dpi", "20"]) == 0
@@ -74,6 +77,7 @@ def test_animate_bad_input_one_line_exit_2_nothing_written(recordings, tmp_path,
     assert not list(tmp_path.iterdir())  # nothing written, not even a temporary file
 
 
+@pytest.mark.slow
 def test_experiment_figure_formats_and_dpi(tmp_path):
     out = tmp_path / "e1"
     assert main(["experiment", "1", "--out", str(out), "--format", "svg,pdf,png", "--dpi", "50"]) == 0

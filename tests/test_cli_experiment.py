@@ -36,6 +36,7 @@ def _run(tmp_path, *argv):
     return code, out
 
 
+@pytest.mark.slow
 def test_experiment_directory_is_complete_with_a_manifest(tmp_path, capsys):
     out = tmp_path / "e1"
     assert main(["experiment", "1", "--out", str(out)]) == 0
@@ -61,6 +62,7 @@ def test_experiment_directory_is_complete_with_a_manifest(tmp_path, capsys):
     assert verify_output(out)["seed"] == 1 and (out / "notes.txt").read_text() == "mine"
 
 
+@pytest.mark.slow
 def test_changed_or_missing_files_make_a_directory_incomplete(tmp_path):
     out = tmp_path / "e"
     assert main(["experiment", "1", "--out", str(out), "--no-figures"]) == 0
@@ -75,6 +77,7 @@ def test_changed_or_missing_files_make_a_directory_incomplete(tmp_path):
         verify_output(out)
 
 
+@pytest.mark.slow
 def test_an_error_part_way_leaves_the_directory_as_it_was(tmp_path, monkeypatch, capsys):
     out = tmp_path / "e"
     assert main(["experiment", "1", "--out", str(out), "--no-figures"]) == 0
@@ -103,6 +106,7 @@ def _wait_for(proc, pattern, timeout=120):
         time.sleep(0.002)
 
 
+@pytest.mark.slow
 def test_ctrl_c_during_experiment_one_line_exit_130_nothing_written(tmp_path):
     out = tmp_path / "e2"
     proc = _start_experiment(out)
@@ -136,6 +140,7 @@ def test_ctrl_c_right_after_staging_leaves_nothing(tmp_path, monkeypatch, capsys
     assert os.listdir(tmp_path) == []
 
 
+@pytest.mark.slow
 def test_sigkill_mid_write_leaves_the_old_set_then_a_rerun_cleans_up(tmp_path):
     out = tmp_path / "e"
     assert main(["experiment", "1", "--out", str(out), "--no-figures"]) == 0
@@ -167,6 +172,7 @@ def test_existing_file_in_the_way_is_found_before_the_work(tmp_path, monkeypatch
     assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["connectivity.json"]
 
 
+@pytest.mark.slow
 def test_muscle_override_and_rule_are_recorded(tmp_path, capsys):
     code, out = _run(tmp_path, "1", "--muscle", "physiological", "--rule", "differential", "--seed", "2")
     captured = capsys.readouterr()
@@ -184,6 +190,7 @@ def test_muscle_override_and_rule_are_recorded(tmp_path, capsys):
     assert "reflexlite: warning: reflex test with the differential rule" in captured.err
 
 
+@pytest.mark.slow
 def test_own_muscle_records_no_override_and_hebbian_takes_the_seed(tmp_path, capsys):
     code, out = _run(tmp_path, "3", "--rule", "hebbian", "--seed", "4")
     assert code == 0, capsys.readouterr().err
@@ -193,6 +200,7 @@ def test_own_muscle_records_no_override_and_hebbian_takes_the_seed(tmp_path, cap
     assert data["max_lag"] is None
 
 
+@pytest.mark.slow
 def test_default_is_the_thesis_rule_on_the_experiments_own_muscle(tmp_path, capsys):
     code, out = _run(tmp_path, "2", "--p", "0.0")
     captured = capsys.readouterr()

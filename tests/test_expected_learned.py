@@ -27,6 +27,7 @@ force profile decides (:mod:`reflexlite.expected.twitch`).
 from dataclasses import replace
 
 import numpy as np
+import pytest
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 from test_expected_prediction import random_leg as prediction_random_leg
@@ -63,6 +64,7 @@ def learned(body, seed, cycles=2):
 
 
 # No shrinking: a shrink step is a simulation, and a failure is readable as it is.
+@pytest.mark.slow
 @settings(max_examples=8, deadline=None, derandomize=True, phases=[Phase.explicit, Phase.generate])
 @given(body=random_leg(), seed=st.integers(0, 2**16))
 def test_learned_length_signs_are_the_predicted_ones_on_random_legs(body, seed):
@@ -79,6 +81,7 @@ def test_learned_length_signs_are_the_predicted_ones_on_random_legs(body, seed):
     assert got["wrong_signs"] == 0, (got, linear.table())
 
 
+@pytest.mark.slow
 def test_the_short_pulse_table_is_not_what_the_leg_learns():
     # the property can fail: on the default leg the inertial signs r_j^T M^-1 r_i differ from the
     # 0.5 s pulse's in 8 firm length entries, and the learner follows the pulse

@@ -82,6 +82,7 @@ def test_short_pulses_reduce_to_the_inertial_signs():
     assert np.all(np.diag(p.signs[:, cols]) == 1) and np.all(np.diag(p.short_pulse[:, cols]) == 1)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("muscle", ["hill", "eccerobot"])
 def test_linear_prediction_agrees_with_the_thesis_twitch_on_the_default_leg(muscle):
     body = leg_body()
@@ -200,6 +201,7 @@ def test_short_pulse_limit_holds_on_random_legs(body):
     assert p.short_pulse_differences(count_either=False) == 0
 
 
+@pytest.mark.slow
 @settings(max_examples=15, deadline=None)
 @given(random_leg())
 def test_a_weak_twitch_follows_the_linear_prediction_on_random_legs(body):
@@ -212,6 +214,7 @@ def test_a_weak_twitch_follows_the_linear_prediction_on_random_legs(body):
                                atol=2e-3 * np.max(np.abs(linear.response[:, cols])) * 0.01)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("amplitude", [None, 2.0], ids=["linear", "twitch"])
 def test_per_entry_lags_predict_each_entry_at_its_own_window(amplitude):
     body = leg_body()

@@ -43,11 +43,13 @@ def _assert_spec_signs(result):
     np.testing.assert_array_equal(result.learner.sign_matrix(), check.expected)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(5))
 def test_experiment_1_reproduces_the_hill_sign_table(seed):
     _assert_spec_signs(experiment_1(seed, test_reflexes=False))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(5))
 def test_experiment_3_reproduces_the_eccerobot_sign_table(seed):
     result = experiment_3(seed, test_reflexes=False)
@@ -111,6 +113,7 @@ def _check_property(muscle, params, right, left, amplitude, seed):
 PROPERTY = settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
+@pytest.mark.slow
 @PROPERTY
 @given(
     seed=st.integers(0, 2**31 - 1),
@@ -125,6 +128,7 @@ def test_hill_signs_hold_across_bodies_muscles_and_amplitudes(seed, right, left,
     _check_property("hill", HillParams(k_pe=k_pe, damping=damping, force_gain=gain), right, left, amplitude, seed)
 
 
+@pytest.mark.slow
 @PROPERTY
 @given(
     seed=st.integers(0, 2**31 - 1),
@@ -214,6 +218,7 @@ def test_eccerobot_pretension_limitation():
 # -- Experiment 2 ----------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_experiment_2_is_correct_without_perturbations():
     for seed in range(3):
         result = experiment_2(seed, p=0.0, test_reflexes=False)
@@ -221,6 +226,7 @@ def test_experiment_2_is_correct_without_perturbations():
         _assert_spec_signs(result)
 
 
+@pytest.mark.slow
 def test_experiment_2_fails_for_most_seeds_at_p_one_half():
     results = [experiment_2(seed, p=0.5, test_reflexes=False) for seed in range(8)]
     wrong = [r for r in results if not r.correct]
@@ -228,6 +234,7 @@ def test_experiment_2_fails_for_most_seeds_at_p_one_half():
     assert all(r.plan.perturbations for r in results)
 
 
+@pytest.mark.slow
 def test_perturbations_leave_the_twitches_unchanged():
     calm, busy = experiment_2(3, p=0.0, test_reflexes=False), experiment_2(3, p=0.5, test_reflexes=False)
     assert calm.plan.twitches == busy.plan.twitches
@@ -290,6 +297,7 @@ def test_every_external_muscle_stretches_its_muscle(exp1):
         assert all(c == 0 for m in other_leg for c in test.commands("M_" + m))  # no cross-leg reflex
 
 
+@pytest.mark.slow
 def test_the_per_sample_reading_predicts_commands_proportional_to_the_sample_rate():
     # Q per sample = Q_ * rate: for a smoothly changing sensor (a length) Q_ does not
     # depend on the rate, so at 40 Hz the length pathway's commands double, for the
@@ -311,6 +319,7 @@ def test_the_per_sample_reading_predicts_commands_proportional_to_the_sample_rat
     assert w40[0].command[0] / w20[0].command[0] == pytest.approx(2.0, rel=0.1)
 
 
+@pytest.mark.slow
 def test_experiments_are_deterministic():
     a, b = experiment_2(11, p=0.3, test_reflexes=False), experiment_2(11, p=0.3, test_reflexes=False)
     np.testing.assert_array_equal(a.recording.sensor, b.recording.sensor)
@@ -399,6 +408,7 @@ def test_muscle_override():
     assert result.recording.metadata["model"]["muscle_model"] == "physiological"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1])
 def test_reflex_tests_with_the_physiological_muscle_run_and_settle(seed):
     # The controller's per-sample reading of Q with the thesis rule: every stretched

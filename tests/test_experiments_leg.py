@@ -31,6 +31,7 @@ def _q(result, motor, sensor):
     return learner.Q_[learner.motor_names_.index(motor), learner.sensor_names_.index(sensor)]
 
 
+@pytest.mark.slow
 def test_the_leg_learns_the_table_its_mechanics_predict(leg):
     assert leg.check.basis == "prediction" and leg.correct, leg.check.to_dict()
     assert leg.plan.schedule.actuators == leg.config.names().actuators

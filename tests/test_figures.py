@@ -20,6 +20,7 @@ def _drawn(fig):
     return fig
 
 
+@pytest.mark.slow
 def test_method_figures(runs):
     e1, _ = runs
     _drawn(figures.fig1_methodology())
@@ -92,6 +93,7 @@ def test_left_leg_twitch_figures(runs):
         figures.fig7_twitch_lengths(e1.recording, e1.plan.twitches, side="X")
 
 
+@pytest.mark.slow
 def test_fig8_of_the_six_muscle_leg_has_readable_labels():
     # 12 motors x 24 sensors: the panels stand one above the other and no two sensor labels overlap
     from types import SimpleNamespace

@@ -88,6 +88,7 @@ def test_muscle_width_follows_force_and_colour_activation(twitch):
     assert np.linalg.norm(colours[0] - colours[1]) > 0.3
 
 
+@pytest.mark.slow
 def test_angles_recovered_from_the_lengths(twitch):
     without = twitch.select(sensors=[n for n in twitch.sensor_names if not n.startswith(("q_", "dq_"))])
     recovered = BodyLayout.from_metadata(without.metadata).recover_angles(without)
@@ -108,6 +109,7 @@ def test_missing_angles_are_a_clear_error(twitch):
         animate(bare)
 
 
+@pytest.mark.slow
 def test_matrix_grows_twitch_by_twitch_into_the_full_fit(learning):
     plan, rec = learning
     ends = [t + 3.0 for t, _ in plan.twitches]
@@ -130,6 +132,7 @@ def test_matrix_grows_twitch_by_twitch_into_the_full_fit(learning):
     assert anim.matrix(len(times) - 1).shape == (4, 8)
 
 
+@pytest.mark.slow
 def test_frame_times_from_start_stop_fps_speed(twitch):
     anim = animate(twitch, start=1.0, stop=3.0, fps=10, speed=0.5)
     np.testing.assert_allclose(anim.times, 1.0 + 0.05 * np.arange(41))
@@ -196,6 +199,7 @@ def test_a_new_body_plugs_in_through_its_layout():
         assert len(hx) == 2
 
 
+@pytest.mark.slow
 def test_gif_has_every_frame_at_the_requested_rate(twitch, tmp_path):
     anim = animate(twitch, start=0.0, stop=1.0, fps=20, dpi=40)
     path = anim.save(tmp_path / "twitch.gif")
@@ -211,6 +215,7 @@ def test_gif_has_every_frame_at_the_requested_rate(twitch, tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["twitch.gif"]  # no temporary file left
 
 
+@pytest.mark.slow
 def test_html_player_is_offline(twitch, tmp_path):
     anim = animate(twitch, start=0.0, stop=0.5, fps=10, dpi=30)
     html = anim.to_html()
@@ -252,6 +257,7 @@ def test_unknown_player_icon_fails_loudly(monkeypatch):
         player.offline_jshtml(Fake())
 
 
+@pytest.mark.slow
 def test_the_eccerobot_body_animates_too():
     from reflexlite import EccerobotParams
 
@@ -303,6 +309,7 @@ def test_drawn_leg_matches_the_geometry(leg_twitch):
     assert len(pose.muscles["RRF"]) == 3  # over its via point (the patella)
 
 
+@pytest.mark.slow
 def test_the_leg_animates_and_its_muscles_follow_the_twitch(leg_twitch):
     anim = animate(leg_twitch, fps=4, dpi=30)
     assert anim.n_frames == 11
@@ -313,6 +320,7 @@ def test_the_leg_animates_and_its_muscles_follow_the_twitch(leg_twitch):
     assert anim.pose(k, limb="R").chain.shape == (3, 2)
 
 
+@pytest.mark.slow
 def test_cli_animates_a_leg_recording(leg_twitch, tmp_path, capsys):
     path = tmp_path / "leg.npz"
     leg_twitch.save(path)

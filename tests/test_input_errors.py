@@ -247,6 +247,7 @@ def test_enough_distinct_cases():
     assert len(CLI_CASES) + len(API_CASES) >= 60
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("label, argv, status, needle", CLI_CASES, ids=[c[0] for c in CLI_CASES])
 def test_cli_bad_input(inputs, capsys, label, argv, status, needle):
     before = _snapshot(inputs)
@@ -337,6 +338,7 @@ def test_console_entry_point_names_the_file(inputs):
     assert "Traceback" not in proc.stderr
 
 
+@pytest.mark.slow
 def test_bad_matplotlib_backend_fails_before_the_work(tmp_path):
     env = {**os.environ, "MPLBACKEND": "bogus"}
     proc = _cli("experiment", "1", "--out", tmp_path / "o", env=env)
@@ -344,6 +346,7 @@ def test_bad_matplotlib_backend_fails_before_the_work(tmp_path):
     assert os.listdir(tmp_path) == []
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.geteuid() != 0 or shutil.which("setpriv") is None,
                     reason="needs root and setpriv to run as an unprivileged user")
 def test_read_only_output_directory_fails_before_the_work():

@@ -155,6 +155,7 @@ def _antagonist_forces(rec):
 TAU_MS = st.integers(5, 60)
 
 
+@pytest.mark.slow
 @SIMULATING
 @given(tau_act=TAU_MS, tau_deact=TAU_MS, seed=st.integers(0, 2))
 def test_activation_time_constants_leave_the_hebbian_signs(tau_act, tau_deact, seed):
@@ -167,6 +168,7 @@ def test_activation_time_constants_leave_the_hebbian_signs(tau_act, tau_deact, s
     assert errors(physiological(tau_act, tau_deact, seed), "hebbian", "physiological") == NONE
 
 
+@pytest.mark.slow
 @SIMULATING
 @given(tau_act=TAU_MS, tau_deact=TAU_MS, seed=st.integers(0, 2))
 def test_activation_time_constants_leave_the_differential_signs(tau_act, tau_deact, seed):
@@ -186,6 +188,7 @@ def test_activation_time_constants_leave_the_differential_signs(tau_act, tau_dea
     assert np.all(got[antagonist] == 0)
 
 
+@pytest.mark.slow
 @SIMULATING
 @given(tau_act=TAU_MS, tau_deact=st.integers(5, 15), seed=st.integers(0, 2))
 def test_the_thesis_rule_is_right_with_a_fast_deactivation(tau_act, tau_deact, seed):
@@ -193,6 +196,7 @@ def test_the_thesis_rule_is_right_with_a_fast_deactivation(tau_act, tau_deact, s
     assert errors(physiological(tau_act, tau_deact, seed), "thesis", "physiological") == (0, 4, 0)
 
 
+@pytest.mark.slow
 def test_the_thesis_rule_with_a_slow_deactivation_is_a_known_limitation():
     """The thesis rule's reverse myotatic sign depends on the deactivation time constant.
 
@@ -230,6 +234,7 @@ def test_a_force_sensor_gain_leaves_every_rules_signs(peak, body, rule):
     np.testing.assert_array_equal(np.sign(learn(with_force_gain(rec, peak), rule).Q_), base)
 
 
+@pytest.mark.slow
 @SIMULATING
 @given(force=st.floats(3.0, 1000.0), seed=st.integers(0, 4))
 def test_muscle_strength_leaves_the_signs_up_to_each_rules_limit(force, seed):
@@ -253,6 +258,7 @@ def test_the_thesis_rule_with_strong_muscles_is_a_known_limitation():
     assert (wrong, false) == (0, 0) and missing >= 8
 
 
+@pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="documented limitation: at 1000 N the differential rule loses one Hill "
                    "force connection in seeds 0 and 1 (|Q| = 0.17, 0.18 < 0.2; seed 4 fails from 500 N)")
 def test_the_differential_rule_with_strong_muscles_is_a_known_limitation():
@@ -268,12 +274,14 @@ def test_the_differential_rule_with_strong_muscles_is_a_known_limitation():
 RATES = (20.0, 25.0, 33.0, 40.0, 50.0, 75.0, 100.0, 125.0, 150.0, 200.0)
 
 
+@pytest.mark.slow
 @SIMULATING
 @given(rate=st.sampled_from(RATES), seed=st.integers(0, 5), muscle=st.sampled_from(["hill", "eccerobot"]))
 def test_the_sample_rate_leaves_the_hebbian_signs(rate, seed, muscle):
     assert errors(simulated(muscle, seed, rate), "hebbian", muscle, rate) == NONE
 
 
+@pytest.mark.slow
 @SIMULATING
 @given(rate=st.sampled_from((20.0, 25.0, 33.0)), seed=st.integers(0, 5))
 def test_low_sample_rates_leave_the_differential_signs(rate, seed):

@@ -242,6 +242,7 @@ def _undamped():
     return BodyModel(BodyParams(leg, leg), P)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("method", "rtol", "bound"), [("DOP853", 1e-12, 1e-7), (None, None, 1e-3)])
 def test_zero_activation_undamped_body_conserves_energy(method, rtol, bound):
     # Gravity, the legs' passive elements and the external Hill muscles' springs:

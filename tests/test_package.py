@@ -4,6 +4,8 @@ import subprocess
 import sys
 from importlib.metadata import version
 
+import pytest
+
 import reflexlite as rl
 
 
@@ -11,6 +13,7 @@ def test_version_comes_from_the_package_metadata():
     assert rl.__version__ == version("reflexlite")
 
 
+@pytest.mark.slow
 def test_python_dash_m_runs_the_command_line():
     proc = subprocess.run([sys.executable, "-m", "reflexlite", "--version"], capture_output=True, text=True,
                           check=False)

@@ -90,6 +90,7 @@ def _experiment_on_a_terminal(tmp_path, *extra):
     return shown.decode("utf-8", "replace")
 
 
+@pytest.mark.slow
 def test_experiment_shows_simulated_time_on_a_terminal_only(tmp_path):
     shown = _experiment_on_a_terminal(tmp_path)
     assert "experiment 1:" in shown and "/655.0 simulated s" in shown

@@ -134,6 +134,7 @@ def _signs(rec, plan):
     return np.sign(ConnectivityLearner(threshold=0.05, max_lag=5).fit(rec, rest_until=plan.rest_until).Q_)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("muscle", ["hill", "eccerobot"])
 def test_default_path_agrees_with_a_tight_reference_on_a_learning_stage(muscle):
     model = BodyModel(muscle=EccerobotParams()) if muscle == "eccerobot" else BodyModel()

@@ -149,6 +149,7 @@ def check_paths(model, schedule, controller, bounds=None, reference=True, **tole
     assert force < force_tol and length < length_tol, (force, length, bounds)
 
 
+@pytest.mark.slow
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow],
           phases=FAST)
 @given(seed=st.integers(0, 2**31 - 1), kind=st.sampled_from(KINDS), total=st.floats(0.2, 1.5))
@@ -159,6 +160,7 @@ def test_hill_hip_closed_loop_paths_agree(seed, kind, total):
     check_paths(model, schedule, index_controller(kind, 4, seed))
 
 
+@pytest.mark.slow
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow],
           phases=FAST)
 @given(seed=st.integers(0, 2**31 - 1), kind=st.sampled_from(KINDS), total=st.floats(0.2, 1.0))

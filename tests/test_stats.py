@@ -24,6 +24,7 @@ def test_wilson_interval():
     assert wilson_interval(20, 20)[1] == 1.0
 
 
+@pytest.mark.slow
 def test_wilson_interval_equals_the_closed_form():
     for n in range(1, 41):
         for k in range(n + 1):

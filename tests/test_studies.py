@@ -9,6 +9,7 @@ from reflexlite.studies import gain_scan, outcome, run_study, twitch_response
 FAST = ExperimentConfig(protocol=ProtocolParams(n_smt=8, smt_wait=10.0, noise_step=0.5), reflex=ReflexParams(muscles=("RQ",)))
 
 
+@pytest.mark.slow
 def test_pool_and_serial_give_identical_records_and_the_cache_is_reused(tmp_path):
     serial = run_study(FAST, [0, 1], cache=tmp_path / "a", workers=1, thresholds=(0.1,))
     pooled = run_study([FAST], 2, cache=tmp_path / "b", workers=2, thresholds=(0.1,))
@@ -70,6 +71,7 @@ def test_a_corrupt_cache_file_is_recomputed_with_a_warning(tmp_path):
     assert again == first and list(again[0]) == list(first[0])  # same record, same key order
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("workers", [1, 2])
 def test_an_error_in_a_run_is_raised(tmp_path, workers):
     with pytest.raises(ValueError, match="threshold must lie in"):

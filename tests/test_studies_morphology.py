@@ -71,6 +71,7 @@ def test_joined_runs_continue_the_state_and_equal_one_run_without_a_change():
         join_runs(model, model, first, Schedule.constant(1.01, {}, model.names.actuators))
 
 
+@pytest.mark.slow
 def test_the_learner_follows_a_moved_attachment():
     before, after = one_leg(), one_leg(paths=RF_BEHIND)
     r = morphology_change(before, after, cycles_before=2, cycles_after=3, seed=0)

@@ -93,6 +93,7 @@ def test_unknown_parameter_in_the_api():
 
 # --------------------------------------------------------------------------- engines
 
+@pytest.mark.slow
 def test_local_pool_rows_identical_to_serial(tmp_path, reference):
     rows = sweep.run_sweep(fast_grid(), tmp_path, workers=2, progress=False)
     assert rows == reference
@@ -107,6 +108,7 @@ def _need_distributed():
     return pytest.importorskip("distributed")
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_rows_identical_to_serial(tmp_path, reference):
     distributed = _need_distributed()
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
@@ -117,6 +119,7 @@ def test_dask_local_cluster_rows_identical_to_serial(tmp_path, reference):
     assert sweep.load_results(tmp_path) == reference
 
 
+@pytest.mark.slow
 def test_results_csv_identical_across_engines(tmp_path):
     sweep.run_sweep(fast_grid(p=[0.0], seeds=2), tmp_path / "a", workers=1)
     sweep.run_sweep(fast_grid(p=[0.0], seeds=2), tmp_path / "b", workers=2)
@@ -167,6 +170,7 @@ def _resume_and_check(out, before, reference, capsys):
     assert sweep.load_results(out) == reference
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("workers", [2, 1])
 def test_sigint_keeps_finished_runs_and_resumes(tmp_path, reference, capsys, workers):
     out = tmp_path / "out"
@@ -192,6 +196,7 @@ def _children(pid):
         return []
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not os.path.exists("/proc/self/task"), reason="needs Linux's /proc to see the workers start")
 def test_sigint_while_the_workers_start_is_one_line(tmp_path):
     # Ctrl-C the moment the pool's workers appear, while they still import the package: before
@@ -212,6 +217,7 @@ def test_sigint_while_the_workers_start_is_one_line(tmp_path):
         assert proc.returncode == 130 and len(lines) == 1 and "interrupted" in lines[0], stderr
 
 
+@pytest.mark.slow
 def test_sigkill_then_rerun_computes_only_the_missing(tmp_path, reference, capsys):
     out = tmp_path / "out"
     proc = _start(out, 2)
@@ -231,6 +237,7 @@ def test_sigkill_then_rerun_computes_only_the_missing(tmp_path, reference, capsy
     _resume_and_check(out, before, reference, capsys)
 
 
+@pytest.mark.slow
 def test_a_run_that_raises_is_recorded_and_the_sweep_completes(tmp_path, capsys, monkeypatch):
     real = engines._run_one
 

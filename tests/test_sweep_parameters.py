@@ -159,6 +159,7 @@ def test_workers_must_be_a_positive_integer(tmp_path):
     assert not (tmp_path / "w").exists()
 
 
+@pytest.mark.slow
 def test_an_unreachable_scheduler_fails_within_the_timeout_and_leaves_nothing(tmp_path, monkeypatch, capsys):
     pytest.importorskip("distributed")
     monkeypatch.setattr(engines, "CONNECT_TIMEOUT", 2)

@@ -53,6 +53,7 @@ def fast_grid(**kw):
 # --------------------------------------------------------------------------- the run files are checked
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", list(_corrupt({})))
 def test_a_corrupt_run_file_is_reported_and_recomputed(tmp_path, clean, case, capsys):
     import shutil
@@ -96,6 +97,7 @@ def test_unreadable_run_files_are_reported_too(tmp_path, clean):
     assert (out / "results.csv").read_bytes() == (clean / "results.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_many_corrupt_files_give_a_few_lines_and_a_count(tmp_path):
     grid = sweep.make_grid(**FAST, p="0", seeds=5)
     out = tmp_path / "out"
@@ -151,6 +153,7 @@ def _kill(*procs):
         proc.communicate()
 
 
+@pytest.mark.slow
 def test_a_second_sweep_on_the_same_out_waits_for_the_first(tmp_path):
     out = tmp_path / "out"
     first = _start(out, "0,0.5", 15)  # 30 runs, several seconds
@@ -175,6 +178,7 @@ def test_a_second_sweep_on_the_same_out_waits_for_the_first(tmp_path):
     assert [(r["p"], r["seed"]) for r in rows] == [(0.0, s) for s in range(18)]
 
 
+@pytest.mark.slow
 def test_the_lock_dies_with_its_holder(tmp_path):
     out = tmp_path / "out"
     first = _start(out, "0,0.5", 15)
