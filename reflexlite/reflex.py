@@ -127,7 +127,7 @@ class ReflexWindow:
 
 
 class ReflexController:
-    """Closed-loop reflex controller for :func:`reflexlite.simulation.simulate`.
+    """The reflex controller of eq. 10, closing the loop of :func:`reflexlite.simulation.simulate`.
 
     Parameters
     ----------

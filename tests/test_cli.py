@@ -16,16 +16,6 @@ def run_cli(*args):
                           capture_output=True, text=True, timeout=600)
 
 
-@pytest.fixture
-def rec_dir(short_recording):
-    return short_recording
-
-
-def _cli(*args, **kwargs):
-    return subprocess.run([sys.executable, "-m", "reflexlite", *map(str, args)], capture_output=True, text=True,
-                          timeout=600, **kwargs)
-
-
 @pytest.mark.slow
 def test_experiment_1_writes_everything(tmp_path):
     out = tmp_path / "exp1"
@@ -151,16 +141,17 @@ def test_exit_codes_are_documented_in_help_and_readme():
         assert f"| {code} |" in readme
 
 
-def test_an_internal_error_is_one_line_and_exit_4(rec_dir, monkeypatch, capsys):
+def test_an_internal_error_is_one_line_and_exit_4(short_recording, monkeypatch, capsys):
     from reflexlite import cli
 
     monkeypatch.setattr(cli, "_run_learn", lambda args, out: {}["missing"])
-    assert main(["learn", str(rec_dir / "rec.npz")]) == 4
+    assert main(["learn", str(short_recording / "rec.npz")]) == 4
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("reflexlite: internal error: KeyError")
 
 
 @pytest.mark.slow
 def test_exit_2_for_bad_usage_through_the_console_script():
-    proc = _cli("learn")
+    proc = subprocess.run([sys.executable, "-m", "reflexlite", "learn"], capture_output=True, text=True,
+                          timeout=600)
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1

@@ -20,16 +20,6 @@ FILES = {"connectivity.json", "manifest.json", "recording.npz", "reflex_test.npz
 FIGURES = {"motor_activity.png", "connectivity.png", "reflex_test.png"}
 
 
-@pytest.fixture
-def rec_dir(short_recording):
-    return short_recording
-
-
-def _cli(*args, **kwargs):
-    return subprocess.run([sys.executable, "-m", "reflexlite", *map(str, args)], capture_output=True, text=True,
-                          timeout=600, **kwargs)
-
-
 def _run(tmp_path, *argv):
     out = tmp_path / "out"
     code = main(["experiment", *argv, "--out", str(out), "--no-figures"])

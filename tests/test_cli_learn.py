@@ -6,8 +6,6 @@ import errno
 import json
 import os
 import stat
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -20,17 +18,6 @@ from reflexlite.cli import main
 from reflexlite.learning import ConnectivityLearner
 from reflexlite.protocol import ProtocolParams, learning_schedule
 
-
-@pytest.fixture
-def rec_dir(short_recording):
-    return short_recording
-
-
-def _cli(*args, **kwargs):
-    return subprocess.run([sys.executable, "-m", "reflexlite", *map(str, args)], capture_output=True, text=True,
-                          timeout=600, **kwargs)
-
-
 COUNTEREXAMPLE = Path(__file__).parent / "data" / "mujoco_hip_after_seed0.csv"
 
 
@@ -42,9 +29,9 @@ def hill_recording(tmp_path_factory):
     return path
 
 
-def test_json_over_the_input_is_refused_and_the_input_kept(rec_dir, tmp_path, capsys):
+def test_json_over_the_input_is_refused_and_the_input_kept(short_recording, tmp_path, capsys):
     src = tmp_path / "r.csv"
-    src.write_bytes((rec_dir / "rec.csv").read_bytes())
+    src.write_bytes((short_recording / "rec.csv").read_bytes())
     before = src.read_bytes()
     os.symlink(src, tmp_path / "link.json")
     os.link(src, tmp_path / "hard.json")
@@ -61,32 +48,32 @@ def test_json_over_the_input_is_refused_and_the_input_kept(rec_dir, tmp_path, ca
     assert src.read_bytes() == before
 
 
-def test_json_through_a_symlink_keeps_the_link_and_the_mode(rec_dir, tmp_path):
+def test_json_through_a_symlink_keeps_the_link_and_the_mode(short_recording, tmp_path):
     target = tmp_path / "real.json"
     target.write_text("{}")
     os.chmod(target, 0o600)
     os.symlink(target, tmp_path / "latest.json")
-    assert main(["learn", str(rec_dir / "rec.npz"), "--json", str(tmp_path / "latest.json")]) == 0
+    assert main(["learn", str(short_recording / "rec.npz"), "--json", str(tmp_path / "latest.json")]) == 0
     assert (tmp_path / "latest.json").is_symlink()  # the link stays, its target has the new content
     assert "Q" in json.loads(target.read_text())
     assert stat.S_IMODE(target.stat().st_mode) == 0o600
     assert sorted(os.listdir(tmp_path)) == ["latest.json", "real.json"]  # no temporary left
 
 
-def test_json_to_a_device_or_fifo_is_refused(rec_dir, tmp_path, capsys):
+def test_json_to_a_device_or_fifo_is_refused(short_recording, tmp_path, capsys):
     before = os.stat("/dev/null")
-    assert main(["learn", str(rec_dir / "rec.npz"), "--json", "/dev/null"]) == 2
+    assert main(["learn", str(short_recording / "rec.npz"), "--json", "/dev/null"]) == 2
     after = os.stat("/dev/null")
     assert stat.S_ISCHR(after.st_mode) and after.st_rdev == before.st_rdev and after.st_ino == before.st_ino
     os.mkfifo(tmp_path / "pipe")
-    assert main(["learn", str(rec_dir / "rec.npz"), "--json", str(tmp_path / "pipe")]) == 2
+    assert main(["learn", str(short_recording / "rec.npz"), "--json", str(tmp_path / "pipe")]) == 2
     assert stat.S_ISFIFO(os.stat(tmp_path / "pipe").st_mode)
     assert "FIFO" in capsys.readouterr().err.splitlines()[-1]
 
 
-def test_json_dash_writes_standard_output(rec_dir, tmp_path, capsys, monkeypatch):
+def test_json_dash_writes_standard_output(short_recording, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    assert main(["learn", str(rec_dir / "rec.npz"), "--json", "-"]) == 0
+    assert main(["learn", str(short_recording / "rec.npz"), "--json", "-"]) == 0
     captured = capsys.readouterr()
     data = json.loads(captured.out)  # nothing but the JSON on stdout
     assert data["motors"] == ["M_RQ", "M_RB", "M_LQ", "M_LB"]
@@ -108,9 +95,9 @@ def test_write_failure_names_the_target_and_leaves_no_temporary(tmp_path, monkey
     assert target.read_text() == "old" and os.listdir(tmp_path) == ["x.json"]
 
 
-def test_output_failure_exits_3(rec_dir, tmp_path, monkeypatch, capsys):
+def test_output_failure_exits_3(short_recording, tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(os, "fsync", lambda fd: (_ for _ in ()).throw(OSError(errno.EIO, "I/O error")))
-    assert main(["learn", str(rec_dir / "rec.npz"), "--json", str(tmp_path / "c.json")]) == 3
+    assert main(["learn", str(short_recording / "rec.npz"), "--json", str(tmp_path / "c.json")]) == 3
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and "c.json" in lines[0] and ".tmp" not in lines[0]
     assert os.listdir(tmp_path) == []
@@ -128,38 +115,38 @@ def test_stale_temporaries_of_dead_processes_are_removed(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([mine.name, legacy_new.name, other.name, "x.json"])
 
 
-def test_animate_never_writes_over_its_recording(rec_dir, tmp_path, capsys):
+def test_animate_never_writes_over_its_recording(short_recording, tmp_path, capsys):
     src = tmp_path / "r.npz"
-    src.write_bytes((rec_dir / "rec.npz").read_bytes())
+    src.write_bytes((short_recording / "rec.npz").read_bytes())
     os.symlink(src, tmp_path / "movie.gif")
     assert main(["animate", str(src), "--out", str(tmp_path / "movie.gif")]) == 2
     assert "refusing to overwrite" in capsys.readouterr().err
     assert load_recording(src).n_samples > 0
 
 
-def test_sensors_and_motors_select_columns(rec_dir, tmp_path):
-    argv = ["learn", str(rec_dir / "rec.csv"), "--motors", "M_RQ,M_RB", "--sensors", "L_RQ,L_RB,F_RQ"]
+def test_sensors_and_motors_select_columns(short_recording, tmp_path):
+    argv = ["learn", str(short_recording / "rec.csv"), "--motors", "M_RQ,M_RB", "--sensors", "L_RQ,L_RB,F_RQ"]
     assert main([*argv, "--json", str(tmp_path / "c.json")]) == 0
     got = json.loads((tmp_path / "c.json").read_text())
-    rec = load_recording(rec_dir / "rec.csv").select(motors=["M_RQ", "M_RB"], sensors=["L_RQ", "L_RB", "F_RQ"])
+    rec = load_recording(short_recording / "rec.csv").select(motors=["M_RQ", "M_RB"], sensors=["L_RQ", "L_RB", "F_RQ"])
     want = ConnectivityLearner().fit(rec)
     assert got["motors"] == ["M_RQ", "M_RB"] and got["sensors"] == ["L_RQ", "L_RB", "F_RQ"]
     assert got["Q"] == want.Q_.tolist()
 
 
-def test_sample_rate_rescales_time_in_samples(rec_dir, tmp_path):
-    rec = load_recording(rec_dir / "rec.npz")
+def test_sample_rate_rescales_time_in_samples(short_recording, tmp_path):
+    rec = load_recording(short_recording / "rec.npz")
     np.savez(tmp_path / "steps.npz", time=np.arange(rec.n_samples), motor=rec.motor, sensor=rec.sensor,
              motor_names=np.array(rec.motor_names), sensor_names=np.array(rec.sensor_names))
     assert main(["learn", str(tmp_path / "steps.npz")]) == 2  # without it: an error, not false connections
     assert main(["learn", str(tmp_path / "steps.npz"), "--sample-rate", "20", "--json", str(tmp_path / "a.json")]) == 0
-    assert main(["learn", str(rec_dir / "rec.npz"), "--json", str(tmp_path / "b.json")]) == 0
+    assert main(["learn", str(short_recording / "rec.npz"), "--json", str(tmp_path / "b.json")]) == 0
     a, b = (json.loads((tmp_path / n).read_text()) for n in ("a.json", "b.json"))
     assert a["A"] == b["A"] and np.allclose(a["Q"], b["Q"], rtol=1e-9)
 
 
-def test_fit_warns_when_time_is_not_in_seconds(rec_dir):
-    rec = load_recording(rec_dir / "rec.npz")
+def test_fit_warns_when_time_is_not_in_seconds(short_recording):
+    rec = load_recording(short_recording / "rec.npz")
     ms = Recording(rec.time * 1000.0, rec.motor, rec.sensor, rec.motor_names, rec.sensor_names)
     with pytest.warns(RuntimeWarning, match="time does not look like seconds"):
         ConnectivityLearner().fit(ms, rest_until=20000.0)

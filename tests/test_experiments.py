@@ -278,8 +278,8 @@ def test_force_ablation_is_reported(exp1):
     # the thesis: the force pathway adds a small inhibition to the drop (about 0.25 motor units) ...
     assert 0.1 < reflex.force_contribution < 0.4
     # ... which is the force sensors' share of the second command itself
-    assert reflex.force_parts()[1] == pytest.approx(-reflex.force_contribution, abs=0.02)
-    assert all(f == 0 for f in reflex.force_parts(ablated=True))
+    assert reflex.commands(part="force")[1] == pytest.approx(-reflex.force_contribution, abs=0.02)
+    assert all(f == 0 for f in reflex.commands(ablated=True, part="force"))
     # the ablation changes no timing: the same windows in both runs
     assert [w.time for w in reflex.windows] == [w.time for w in reflex.ablated_windows]
 

@@ -19,7 +19,7 @@ from reflexlite.bodies.paths import path_length
 from reflexlite.cli import main
 from reflexlite.figures import player
 from reflexlite.figures.animation import animate
-from reflexlite.figures.pose import BodyLayout, LimbPose, layout_from_metadata
+from reflexlite.figures.pose import BodyLayout, LimbPose
 from reflexlite.learning import ConnectivityLearner
 from reflexlite.muscles import HillParams
 from reflexlite.protocol import ProtocolParams, learning_schedule
@@ -273,7 +273,7 @@ def test_the_eccerobot_body_animates_too():
 
 
 def test_the_recorded_leg_brings_its_own_layout(leg_twitch):
-    layout = layout_from_metadata(leg_twitch.metadata)
+    layout = BodyLayout.from_metadata(leg_twitch.metadata)
     assert isinstance(layout, BodyLayout) and layout.limbs == ("R", "L")
     assert layout.angle_channels("R") == ("q_Rhip", "q_Rknee")
     assert all(c in leg_twitch.sensor_names for c in layout.angle_channels("L"))
@@ -281,8 +281,8 @@ def test_the_recorded_leg_brings_its_own_layout(leg_twitch):
     from reflexlite import BodyModel
 
     hip = simulate(BodyModel(), Schedule.constant(0.5))
-    assert isinstance(layout_from_metadata(hip.metadata), BodyLayout)
-    assert layout_from_metadata({}) is None
+    assert isinstance(BodyLayout.from_metadata(hip.metadata), BodyLayout)
+    assert BodyLayout.from_metadata({}) is None
     with pytest.raises(ValueError, match="limb"):
         layout.pose("X", [0.0, 0.0])
     with pytest.raises(ValueError, match="2 joint angles"):
@@ -290,7 +290,7 @@ def test_the_recorded_leg_brings_its_own_layout(leg_twitch):
 
 
 def test_drawn_leg_matches_the_geometry(leg_twitch):
-    layout = layout_from_metadata(leg_twitch.metadata)
+    layout = BodyLayout.from_metadata(leg_twitch.metadata)
     limb = leg_body().limb("R")
     k = 30
     q = [float(leg_twitch.channel(c)[k]) for c in layout.angle_channels("R")]

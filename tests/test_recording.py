@@ -6,8 +6,6 @@ import csv
 import json
 import os
 import re
-import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
@@ -60,16 +58,6 @@ GOOD_CSV = "time,M_RQ,F_RQ\n0,1,2\n0.1,3,4\n"
 # --------------------------------------------------------------------------
 # Construction and properties
 # --------------------------------------------------------------------------
-
-
-@pytest.fixture
-def rec_dir(short_recording):
-    return short_recording
-
-
-def _cli(*args, **kwargs):
-    return subprocess.run([sys.executable, "-m", "reflexlite", *map(str, args)], capture_output=True, text=True,
-                          timeout=600, **kwargs)
 
 
 def test_properties():
@@ -787,23 +775,23 @@ def test_csv_fast_reader_defers_every_doubt_to_the_strict_one(tmp_path, body):
     assert rio._read_csv_fast(path) is None
 
 
-def test_units_version_and_producer_in_both_formats(rec_dir):
+def test_units_version_and_producer_in_both_formats(short_recording):
     for name in ("rec.npz", "rec.csv"):
-        rec = load_recording(rec_dir / name)
+        rec = load_recording(short_recording / name)
         assert rec.units["F_RQ"] == "N" and rec.units["L_LB"] == "m" and rec.units["M_RQ"] == "1"
-    with np.load(rec_dir / "rec.npz") as z:
+    with np.load(short_recording / "rec.npz") as z:
         assert int(z["format_version"]) == 1 and str(z["producer"]).startswith("reflexlite ")
         assert json.loads(str(z["units"]))["time"] == "s"
-    first = (rec_dir / "rec.csv").read_text().splitlines()[0]
+    first = (short_recording / "rec.csv").read_text().splitlines()[0]
     info = json.loads(first.removeprefix("# reflexlite recording "))
     assert info["format_version"] == 1 and info["units"]["F_RQ"] == "N"
 
 
-def test_files_without_the_new_fields_still_load(rec_dir, tmp_path):
-    rec = load_recording(rec_dir / "rec.npz")
+def test_files_without_the_new_fields_still_load(short_recording, tmp_path):
+    rec = load_recording(short_recording / "rec.npz")
     np.savez(tmp_path / "old.npz", time=rec.time, motor=rec.motor, sensor=rec.sensor,
              motor_names=np.array(rec.motor_names), sensor_names=np.array(rec.sensor_names))
-    lines = (rec_dir / "rec.csv").read_text().splitlines()[1:]  # a plain CSV: no comment line
+    lines = (short_recording / "rec.csv").read_text().splitlines()[1:]  # a plain CSV: no comment line
     (tmp_path / "old.csv").write_text("\n".join(lines) + "\n")
     for name in ("old.npz", "old.csv"):
         old = load_recording(tmp_path / name)
@@ -811,8 +799,8 @@ def test_files_without_the_new_fields_still_load(rec_dir, tmp_path):
         np.testing.assert_array_equal(old.sensor, rec.sensor)
 
 
-def test_a_newer_format_is_a_clear_error(rec_dir, tmp_path):
-    arrays = dict(np.load(rec_dir / "rec.npz"))
+def test_a_newer_format_is_a_clear_error(short_recording, tmp_path):
+    arrays = dict(np.load(short_recording / "rec.npz"))
     arrays["format_version"] = np.array(7)
     np.savez(tmp_path / "new.npz", **arrays)
     with pytest.raises(ValueError, match=r"format version 7, newer than this reflexlite .* upgrade"):

@@ -147,15 +147,10 @@ class ReflexTest:
             return ()
         return tuple(float(v) for v in recording.channel(motor)[active[0]::window])
 
-    def _series(self, motor, ablated, what):
-        motor = motor or self.names.motor(self.stretched)
-        windows = self.ablated_windows if ablated else self.windows
-        if not windows:
-            return ()
-        i = windows[0].motor_names.index(motor)
-        return tuple(float(getattr(w, what)[i]) for w in windows)
+    #: What :meth:`commands` reads of each window: the command, or one kind of sensor's share of it.
+    PARTS = {"command": "command", "length": "length_part", "force": "force_part"}
 
-    def commands(self, motor=None, *, ablated=False):
+    def commands(self, motor=None, *, ablated=False, part="command"):
         """Command of ``motor`` (default the stretched muscle's) computed at the end of each window.
 
         Parameters
@@ -164,47 +159,27 @@ class ReflexTest:
             A motor channel, e.g. ``"M_RQ"``; default the stretched muscle's.
         ablated : bool
             Read the run without the force sensors instead.
+        part : {"command", "length", "force"}
+            The whole command, or the length sensors' or the force sensors'
+            share of it (eq. 10's sum split by sensor kind).
 
         Returns
         -------
         tuple of float
             One value per controller window (empty if the controller never acted).
+
+        Raises
+        ------
+        ValueError
+            If ``part`` is none of the three.
         """
-        return self._series(motor, ablated, "command")
-
-    def force_parts(self, motor=None, *, ablated=False):
-        """The force sensors' share of each command of ``motor`` (default the stretched muscle's).
-
-        Parameters
-        ----------
-        motor : str, optional
-            A motor channel, e.g. ``"M_RQ"``; default the stretched muscle's.
-        ablated : bool
-            Read the run without the force sensors instead.
-
-        Returns
-        -------
-        tuple of float
-            One value per controller window (empty if the controller never acted).
-        """
-        return self._series(motor, ablated, "force_part")
-
-    def length_parts(self, motor=None, *, ablated=False):
-        """The length sensors' share of each command of ``motor`` (default the stretched muscle's).
-
-        Parameters
-        ----------
-        motor : str, optional
-            A motor channel, e.g. ``"M_RQ"``; default the stretched muscle's.
-        ablated : bool
-            Read the run without the force sensors instead.
-
-        Returns
-        -------
-        tuple of float
-            One value per controller window (empty if the controller never acted).
-        """
-        return self._series(motor, ablated, "length_part")
+        what = self.PARTS[check.choice("part", part, tuple(self.PARTS))]
+        motor = motor or self.names.motor(self.stretched)
+        windows = self.ablated_windows if ablated else self.windows
+        if not windows:
+            return ()
+        i = windows[0].motor_names.index(motor)
+        return tuple(float(getattr(w, what)[i]) for w in windows)
 
     @property
     def onset(self):  # property: numpydoc ignore=RT01
@@ -223,7 +198,7 @@ class ReflexTest:
 
         The thesis reports about 0.25 motor units: the reverse myotatic
         reflex's share of the drop. Negative would mean the force sensors
-        make the drop smaller. Compare with ``-force_parts()[1]``, the force
+        make the drop smaller. Compare with ``-commands(part="force")[1]``, the force
         sensors' share of the second command itself.
         """
         full, abl = self.commands(), self.commands(ablated=True)
@@ -245,8 +220,8 @@ class ReflexTest:
             "onset": self.onset,
             "fires_during_stretch": self.fires_during_stretch,
             "activations": list(self.commands()),
-            "length_parts": list(self.length_parts()),
-            "force_parts": list(self.force_parts()),
+            "length_parts": list(self.commands(part="length")),
+            "force_parts": list(self.commands(part="force")),
             "activations_without_force": list(self.commands(ablated=True)),
             "force_contribution": self.force_contribution,
         }
@@ -272,7 +247,7 @@ def loop_growth(commands, windows=8):
 
 
 def reflex_test(model, learner, config, muscle=None):
-    """Stretch ``muscle`` (default: the first stretched muscle) with the learned reflexes in the loop.
+    """The reflex test (Fig. 9): stretch ``muscle`` with the learned reflexes (eq. 10) in the loop.
 
     Two closed-loop runs of :func:`~reflexlite.protocol.reflex_stimulus`:
     with every sensor, and with the force sensors' weights set to 0.

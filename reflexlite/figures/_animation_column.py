@@ -8,7 +8,7 @@ import numpy as np
 
 from ..bodies.hip import BodyParams
 from ._common import subscript
-from .pose import BodyLayout, layout_from_metadata
+from .pose import BodyLayout
 
 #: Grey of a relaxed muscle; an active one moves towards its own colour.
 _RELAXED = np.array([0.78, 0.78, 0.78])
@@ -27,7 +27,7 @@ class Column:
         self.rec, self.title = rec, title
         recover = True
         if layout is None:
-            layout = layout_from_metadata(rec.metadata)
+            layout = BodyLayout.from_metadata(rec.metadata)
             if layout is None:
                 warnings.warn("the recording carries no body parameters (metadata['model']['body']); "
                               "drawing the default BodyParams()", RuntimeWarning, stacklevel=3)

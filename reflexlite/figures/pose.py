@@ -302,19 +302,3 @@ def _solve_posture(limb, target, iterations=50):
         raise ValueError(f"the muscle lengths fit no posture of this body (off by {worst:.3g} m): "
                          "the recording was made with another geometry")
     return q
-
-
-def layout_from_metadata(metadata):
-    """The :class:`BodyLayout` of the body in a recording's metadata, or None.
-
-    Parameters
-    ----------
-    metadata : dict
-        A recording's metadata.
-
-    Returns
-    -------
-    BodyLayout or None
-        ``None`` if it describes no body.
-    """
-    return BodyLayout.from_metadata(metadata)

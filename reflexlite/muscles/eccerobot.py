@@ -181,7 +181,7 @@ def cord_force(stretch, stretch_rate, params):
 
 
 def efficiency(current, spool_speed, params):
-    """Effective gearbox efficiency: ``eta`` driving, ``driven_efficiency`` driven, switched smoothly.
+    """The gearbox efficiency of eq. 4: ``eta`` driving, ``driven_efficiency`` driven, switched smoothly.
 
     The switch follows the sign of the motor's mechanical power, estimated
     from its electromagnetic torque less friction (not inertia, which would

@@ -48,7 +48,7 @@ def _relu(x):
 
 @dataclass(frozen=True)
 class HillParams:  # dataclass fields: numpydoc ignore=PR02
-    """Parameters of the two-element Hill muscle.
+    """Parameters of the two-element Hill muscle (eq. 1; ``k_pe`` and ``damping`` are Table 4.1's K_PE and C).
 
     Parameters
     ----------
@@ -112,7 +112,7 @@ class HillParams:  # dataclass fields: numpydoc ignore=PR02
 
 
 def contractile_law(params, activation):
-    """The contractile element at a fixed activation: ``F_CE(speed)`` in N.
+    """The contractile element of eq. 1 at a fixed activation: ``F_CE(speed)`` in N.
 
     The one implementation of the force-velocity relation; the right-hand
     side calls the returned function, :func:`contractile_force` calls it once.

@@ -94,7 +94,7 @@ class ProtocolPlan:
 
 
 def learning_schedule(params=None, seed=0, *, names=HIP):
-    """Build the learning stage's schedule.
+    """The learning stage's schedule (thesis section 4.4): noise collection, settling, single muscle twitches.
 
     Parameters
     ----------
