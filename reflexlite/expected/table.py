@@ -123,7 +123,7 @@ def sign_disagreements(got, want, firm):
 
 
 @dataclass(frozen=True, eq=False)
-class ExpectedTable:
+class ExpectedTable:  # dataclass fields: numpydoc ignore=PR02
     """The signs a learner should find on a body's motors and sensors (an immutable record).
 
     Parameters

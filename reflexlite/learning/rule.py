@@ -60,7 +60,18 @@ class Rule(Params):
 
     @staticmethod
     def check_threshold(threshold):
-        """``threshold`` as a float in [0, 1) (the rule's cut on ``C``)."""
+        """``threshold`` as a float in [0, 1) (the rule's cut on ``C``); a rule may cut elsewhere.
+
+        Parameters
+        ----------
+        threshold : float
+            The proposed threshold.
+
+        Returns
+        -------
+        float
+            ``threshold``, checked.
+        """
         return check.in_range("threshold", threshold, 0.0, 1.0, high_open=True)
 
     def learn(self, phase, threshold, max_lag):  # pragma: no cover - abstract
@@ -104,6 +115,23 @@ def non_negative_threshold(threshold):
 
 
 def thresholded(raw, strength, threshold):
-    """``(A, Q)``: ``A = strength > threshold`` and ``Q = raw`` where ``A``, else 0."""
+    """``(A, Q)``: ``A = strength > threshold`` and ``Q = raw`` where ``A``, else 0.
+
+    Parameters
+    ----------
+    raw : ndarray, shape (M, S)
+        The signed strengths (``Q`` before the cut).
+    strength : ndarray, shape (M, S)
+        What is cut (``|Q|`` or ``|W|``).
+    threshold : float
+        The cut.
+
+    Returns
+    -------
+    A : ndarray of int8
+        The adjacency.
+    Q : ndarray
+        ``raw`` where ``A``, 0 elsewhere.
+    """
     A = (strength > threshold).astype(np.int8)
     return A, np.where(A == 1, raw, 0.0)

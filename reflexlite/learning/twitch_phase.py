@@ -42,7 +42,17 @@ _SHOWN = 3  # channel names listed in one message
 
 
 class SampleError(ValueError):
-    """A bad value at one sample of one channel (the command line turns ``sample`` into a file line)."""
+    """A bad value at one sample of one channel (the command line turns ``sample`` into a file line).
+
+    Parameters
+    ----------
+    message : str
+        What is wrong.
+    sample : int
+        The sample's index (0-based) in the recording.
+    channel : str
+        The channel's name.
+    """
 
     def __init__(self, message, sample, channel):
         super().__init__(message)
@@ -55,7 +65,19 @@ def _names(names):
 
 
 def time_unit_problem(time):
-    """Why ``time`` does not look like seconds (a sentence), or None."""
+    """Why ``time`` does not look like seconds (a sentence), or None.
+
+    Parameters
+    ----------
+    time : ndarray, shape (T,)
+        A recording's time axis.
+
+    Returns
+    -------
+    str or None
+        The reason, when the median step is no plausible sample period in
+        seconds (:data:`PLAUSIBLE_PERIOD`).
+    """
     if time.size < 2:
         return None
     period = float(np.median(np.diff(time)))
@@ -209,7 +231,7 @@ class TwitchPhase:
     scale: np.ndarray
 
     @property
-    def motor_step(self):
+    def motor_step(self):  # property: numpydoc ignore=RT01
         """Per-sample motor change ``M(t) - M(t - 1)``, shape (T, M)."""
         return np.diff(self.motor, axis=0, prepend=self.motor_before[None, :])
 
