@@ -10,4 +10,5 @@ chapters:
   - file: in_motion
   - file: leg
   - file: own_recording
+  - file: thesis_to_code
   - file: api

@@ -24,14 +24,15 @@ A body becomes an ODE in :mod:`reflexlite.model` (its muscles bound to a
 muscle model); :mod:`reflexlite.expected` predicts from it the signs the
 learner will find. :data:`BODIES` names the bodies the command line knows
 (``--body``), and :func:`make_body` turns a name, the hip's parameters or a
-body into a :class:`PlanarBody`.
+body into a :class:`~reflexlite.bodies.planar.PlanarBody`.
 """
 
-from .chain import PELVIS, Chain, Joint, Segment
+from .chain import Chain
 from .hip import HIP, BodyParams, LegParams, hip_body, hip_limb
 from .kinematics import frames
 from .leg import leg_body, leg_limb
 from .limb import Limb
+from .parts import PELVIS, Joint, Segment
 from .paths import MusclePath, lengthening_speed, moment_arms, path_law, path_length
 from .planar import PlanarBody
 
@@ -40,7 +41,7 @@ BODIES = {"hip": hip_body, "leg": leg_body}
 
 
 def make_body(body):
-    """The :class:`PlanarBody` a body is given as: a name, the hip's parameters or the body itself.
+    """The planar body a body is given as: a name, the hip's parameters or the body itself.
 
     Parameters
     ----------

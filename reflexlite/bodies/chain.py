@@ -74,7 +74,7 @@ from .parts import PELVIS, Joint, Segment
 # Every bad input raises ValueError, even a wrong type (the package's convention).
 # ruff: noqa: TRY004
 
-__all__ = ["PELVIS", "Chain", "Joint", "Segment", "frames"]
+__all__ = ["Chain"]
 
 
 @dataclass(frozen=True)

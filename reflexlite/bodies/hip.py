@@ -33,8 +33,9 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from .. import _validate as check
-from .chain import PELVIS, Chain, Joint, Segment
+from .chain import Chain
 from .limb import Limb
+from .parts import PELVIS, Joint, Segment
 from .paths import MusclePath, hinge_law
 from .planar import PlanarBody
 

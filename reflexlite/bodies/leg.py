@@ -21,7 +21,7 @@ test), world anchors pulling on a segment: ``E1`` in front of the thigh and
 ``E2`` behind it (the thesis hip's Ext1 and Ext2), ``E3`` in front of the
 shank and ``E4`` behind it. Which muscles each one lengthens is
 :data:`LEG_STRETCHES` (``tests/test_bodies_leg.py`` checks it against the
-body's predicted response, :func:`reflexlite.expected.stretch_response`).
+body's predicted response, :func:`reflexlite.expected.prediction.stretch_response`).
 
 Defaults: human proportions scaled to the thesis's thigh (0.4 m, 1.2 kg).
 Segment mass fractions, centres of mass and radii of gyration are Winter's
@@ -49,8 +49,9 @@ against 4.3 s; the fast mode decays in 0.5 s).
 
 from __future__ import annotations
 
-from .chain import PELVIS, Chain, Joint, Segment
+from .chain import Chain
 from .limb import Limb
+from .parts import PELVIS, Joint, Segment
 from .paths import MusclePath
 from .planar import PlanarBody
 
@@ -89,7 +90,7 @@ EXTERNAL_PATHS = {
 
 #: Which leg muscles each external muscle lengthens when it pulls: those lengthened by
 #: more than a tenth of the largest change over a 0.5 s pulse from rest
-#: (:func:`reflexlite.expected.stretch_response`). A pull on the thigh also bends
+#: (:func:`reflexlite.expected.prediction.stretch_response`). A pull on the thigh also bends
 #: the knee (the shank lags behind), and a pull on the shank also turns the hip, so
 #: each muscle is stretched by two externals.
 LEG_STRETCHES = {

@@ -14,7 +14,7 @@ sensors); ``externals`` stand for the environment (stimuli, perturbations,
 the reflex test's stretch). ``stretches`` says, as data, which of the limb's
 muscles each external muscle lengthens when it pulls (the reflex test
 stretches a muscle with one of its externals);
-:func:`reflexlite.expected.stretch_response` computes it from the body.
+:func:`reflexlite.expected.prediction.stretch_response` computes it from the body.
 """
 
 from __future__ import annotations
@@ -158,7 +158,7 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
 
     @property
     def all_names(self):  # property: numpydoc ignore=RT01
-        """Muscles then externals: the order of :meth:`rhs`'s ``kernels``."""
+        """Muscles then externals: the order of the right-hand side's ``kernels``."""
         return self.muscle_names + self.external_names
 
     def path(self, name):
@@ -250,10 +250,10 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
     def hanging_lengths(self, gravity):
         """Path lengths at the chain's hanging posture: what ``params.bind`` takes.
 
-        The posture is :meth:`~reflexlite.bodies.chain.Chain.hanging_posture`,
+        The posture is :meth:`~reflexlite.bodies.energy.ChainEnergy.hanging_posture`,
         the limb at rest under gravity and its joint springs with the muscles
         removed: straight down for the thesis's hip (as
-        :class:`reflexlite.model.BodyModel` binds its muscles), the knee a
+        :class:`reflexlite.model.body_model.BodyModel` binds its muscles), the knee a
         little flexed on the six-muscle leg, so that every ECCEROBOT cord
         carries its pretension at rest and no Hill muscle is slack.
 

@@ -1,12 +1,13 @@
 """Which signs the learner should find: the thesis's table, the body's own prediction, the check.
 
-- :mod:`~reflexlite.expected.table` -- :class:`ExpectedTable`, one expected
+- :mod:`~reflexlite.expected.table` -- :class:`~reflexlite.expected.table.ExpectedTable`, one expected
   sign per motor and sensor with its undecided ("either") entries, and
-  :meth:`ExpectedTable.check`, a fitted learner against it
-  (:class:`ConnectivityCheck`);
+  :meth:`~reflexlite.expected.table.ExpectedTable.check`, a fitted learner against it
+  (:class:`~reflexlite.expected.table.ConnectivityCheck`);
 - :mod:`~reflexlite.expected.thesis` -- the thesis's table for the hip, per
-  muscle model (:func:`thesis_table`);
-- :mod:`~reflexlite.expected.prediction` -- :func:`predict`: the table a body's
+  muscle model (:func:`~reflexlite.expected.thesis.thesis_table`);
+- :mod:`~reflexlite.expected.prediction` --
+  :func:`~reflexlite.expected.prediction.predict`: the table a body's
   mechanics predict, for any planar body;
 - :mod:`~reflexlite.expected.linear`, :mod:`~reflexlite.expected.twitch` --
   what the prediction computes (below);
@@ -40,7 +41,7 @@ change over the twitch, and the sign of Q is the opposite of its sign**
 - :mod:`~reflexlite.expected.twitch` -- the twitch itself, through the
   nonlinear limb and muscle laws (force-velocity, spools), for entries the
   force profile decides.
-- :mod:`~reflexlite.expected.prediction` -- :func:`predict`, the table of
+- :mod:`~reflexlite.expected.prediction` -- :func:`~reflexlite.expected.prediction.predict`, the table of
   signs with its "either" margins.
 
 Force signs follow from the muscle model, as in the thesis: a muscle's own

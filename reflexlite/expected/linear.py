@@ -1,7 +1,7 @@
 """A limb linearised at rest, and its exact response to a tension pulse.
 
 Linearised at its rest posture ``q*`` (all muscles relaxed:
-:meth:`~reflexlite.model.BodyModel.rest_state`), a limb obeys
+:meth:`~reflexlite.model.body_model.BodyModel.rest_state`), a limb obeys
 
     M dq'' + D dq' + K dq = tau(t),
 
@@ -101,7 +101,7 @@ def linearize(model, side):
     ----------
     model : BodyModel
         The body and its muscle models (whose relaxed forces are the limb's
-        passive stiffness and damping, :meth:`~reflexlite.model.BodyModel.relaxed_forces`).
+        passive stiffness and damping, :meth:`~reflexlite.model.body_model.BodyModel.relaxed_forces`).
     side : str
         The limb (``"R"``).
 

@@ -8,7 +8,7 @@ accepted). Two things give one: the thesis's table for the hip
 (:meth:`reflexlite.expected.prediction.Prediction.expected`).
 :meth:`ExpectedTable.check` compares a fitted learner with it and returns a
 :class:`ConnectivityCheck`; an experiment's configuration gives the table
-its check uses (:meth:`reflexlite.experiments.ExperimentConfig.expected`).
+its check uses (:meth:`reflexlite.experiments.config.ExperimentConfig.expected`).
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """Experiments 1, 2 and 3 of the thesis, end to end.
 
-- :mod:`~reflexlite.experiments.config` -- :class:`ExperimentConfig`, every setting but the seed;
-- :mod:`~reflexlite.experiments.run` -- :func:`run_experiment` and :func:`experiment_1` to ``_3``;
-- :mod:`~reflexlite.experiments.reflex_test` -- the reflex test (:class:`ReflexTest`);
+- :mod:`~reflexlite.experiments.config` -- ``ExperimentConfig``, every setting but the seed;
+- :mod:`~reflexlite.experiments.run` -- ``run_experiment`` and ``experiment_1`` to ``_3``;
+- :mod:`~reflexlite.experiments.reflex_test` -- the reflex test (``ReflexParams``, ``ReflexTest``);
 - :mod:`~reflexlite.experiments.outputs` -- an experiment's output directory, all or nothing.
 """
 

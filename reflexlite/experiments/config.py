@@ -56,9 +56,9 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
         The body: a name of :data:`reflexlite.bodies.BODIES` (``"hip"``, the
         thesis's, or ``"leg"``, the six-muscle leg with a knee), the hip
         with other mechanics (a :class:`~reflexlite.bodies.hip.BodyParams`) or any
-        :class:`~reflexlite.bodies.PlanarBody`. On a body other than the
+        :class:`~reflexlite.bodies.planar.PlanarBody`. On a body other than the
         hip the learned signs are checked against the table its mechanics
-        predict (:func:`reflexlite.expected.predict`), not the thesis's.
+        predict (:func:`reflexlite.expected.prediction.predict`), not the thesis's.
     muscle_params : HillParams or EccerobotParams or PhysiologicalParams or None
         Leg-muscle parameters; ``None`` means the defaults of ``muscle``
         (the physiological muscle fitted to its paths,
@@ -121,7 +121,7 @@ class ExperimentConfig:  # dataclass fields: numpydoc ignore=PR02
         return isinstance(self.body, BodyParams) or self.body == "hip"
 
     def planar_body(self):
-        """The body as a :class:`~reflexlite.bodies.PlanarBody` (:func:`~reflexlite.bodies.make_body`).
+        """The body as a :class:`~reflexlite.bodies.planar.PlanarBody` (:func:`~reflexlite.bodies.make_body`).
 
         Returns
         -------

@@ -1,6 +1,6 @@
 """The reflex test of an experiment: stretch a leg muscle from outside with the learned reflexes in the loop.
 
-:func:`reflex_test` runs :func:`~reflexlite.protocol.reflex_stimulus` in closed
+:func:`reflex_test` runs :func:`~reflexlite.protocol.stimulus.reflex_stimulus` in closed
 loop with a :class:`~reflexlite.reflex.ReflexController` twice, with and
 without the force sensors (the thesis's ablation, section 4.4), and returns a
 :class:`ReflexTest`. :mod:`reflexlite.experiments.run` runs one per stretched
@@ -249,7 +249,7 @@ def loop_growth(commands, windows=8):
 def reflex_test(model, learner, config, muscle=None):
     """The reflex test (Fig. 9): stretch ``muscle`` with the learned reflexes (eq. 10) in the loop.
 
-    Two closed-loop runs of :func:`~reflexlite.protocol.reflex_stimulus`:
+    Two closed-loop runs of :func:`~reflexlite.protocol.stimulus.reflex_stimulus`:
     with every sensor, and with the force sensors' weights set to 0.
 
     Parameters

@@ -66,7 +66,7 @@ def fig_eccerobot_reflex_scan(scans, fig=None):
     Parameters
     ----------
     scans : dict
-        ``amps_per_activation`` -> :func:`reflexlite.studies.gain_scan` record.
+        ``amps_per_activation`` -> :func:`reflexlite.studies.records.gain_scan` record.
     fig : Figure, optional
 
     Returns

@@ -146,7 +146,7 @@ def fig_stretch_response(recording, side, stretcher, commands, fig=None, *, loop
     Parameters
     ----------
     recording : Recording
-        A run of the stretch (:func:`reflexlite.protocol.reflex_stimulus`): open
+        A run of the stretch (:func:`reflexlite.protocol.stimulus.reflex_stimulus`): open
         loop, or the reflex test's closed loop (``ReflexTest.recording``).
     side : str
         The limb shown (``"R"``).

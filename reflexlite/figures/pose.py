@@ -4,7 +4,7 @@ The animation (:mod:`reflexlite.figures.animation`) asks a *layout* for the
 pose of each limb at the recorded joint angles and draws what it gets: a
 chain of rigid segments through the hinges, and every muscle as a polyline
 through its attachment (and via) points, all in world coordinates.
-:class:`BodyLayout` is the layout of any :class:`~reflexlite.bodies.PlanarBody`
+:class:`BodyLayout` is the layout of any :class:`~reflexlite.bodies.planar.PlanarBody`
 (the thesis's hip, the six-muscle leg), drawn from the body itself:
 
 ``limbs``
@@ -95,7 +95,7 @@ def _hip_params(data):
 
 
 class BodyLayout:
-    """The layout of a :class:`~reflexlite.bodies.PlanarBody`, one panel per limb.
+    """The layout of a :class:`~reflexlite.bodies.planar.PlanarBody`, one panel per limb.
 
     Parameters
     ----------
@@ -122,7 +122,7 @@ class BodyLayout:
         """The layout of the body a simulated recording's metadata describes, or None.
 
         Reads ``metadata["model"]["planar_body"]`` (what
-        :meth:`~reflexlite.model.BodyModel.describe` writes) or, in a recording
+        :meth:`~reflexlite.model.body_model.BodyModel.describe` writes) or, in a recording
         of the hip without it, the hip's parameters ``metadata["model"]["body"]``.
 
         Parameters

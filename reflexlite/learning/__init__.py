@@ -3,13 +3,13 @@
 The learning stage is a rest (the thesis's noise collection) followed by the
 twitch phase: single muscle twitches of every leg muscle in turn.
 
-- :mod:`~reflexlite.learning.learner` -- :class:`ConnectivityLearner`, the
-  scikit-learn style estimator, and :data:`RULES`, its rules by name;
-- :mod:`~reflexlite.learning.twitch_phase` -- :class:`TwitchPhase`, the
+- :mod:`~reflexlite.learning.learner` -- :class:`~reflexlite.learning.learner.ConnectivityLearner`, the
+  scikit-learn style estimator, and :data:`~reflexlite.learning.learner.RULES`, its rules by name;
+- :mod:`~reflexlite.learning.twitch_phase` -- :class:`~reflexlite.learning.twitch_phase.TwitchPhase`, the
   signals after the rest as every rule receives them (derivatives, the rest's
   noise bands, eq. 9's scale), with the refusals of what cannot be learned;
-- :mod:`~reflexlite.learning.rule` -- :class:`Rule`, the base of a rule, and
-  :class:`RuleResult`;
+- :mod:`~reflexlite.learning.rule` -- :class:`~reflexlite.learning.rule.Rule`, the base of a rule, and
+  :class:`~reflexlite.learning.rule.RuleResult`;
 - :mod:`~reflexlite.learning.thesis` -- the thesis's rule, eqs. 6-9, one pure
   function per equation;
 - :mod:`~reflexlite.learning.differential` -- differential Hebbian learning,

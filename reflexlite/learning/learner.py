@@ -364,8 +364,8 @@ class ConnectivityLearner(Params):
         Returns
         -------
         pandas.DataFrame
-            Indexed by :attr:`motor_names_` (index name ``"motor"``), one
-            column per :attr:`sensor_names_` (columns name ``"sensor"``).
+            Indexed by ``motor_names_`` (index name ``"motor"``), one
+            column per ``sensor_names_`` (columns name ``"sensor"``).
 
         Raises
         ------

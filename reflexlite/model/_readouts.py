@@ -1,4 +1,4 @@
-"""What a :class:`~reflexlite.model.BodyModel` reads off states: sensor channels, static torques, equilibria.
+"""What a body model reads off states: sensor channels, static torques, equilibria.
 
 The model's methods of the same names call these (they keep the model's
 module within its size).

@@ -8,7 +8,7 @@ muscle (an ECCEROBOT actuator's spool angle and speed, ``phi`` and ``w``; a
 physiological muscle's activation; none for a Hill muscle). The limbs share
 nothing but gravity (the pelvis is fixed), so each limb is an ODE of its own;
 a body's state is its limbs' joint angles and speeds, limb by limb, then all
-their muscle states (:class:`~reflexlite.model.BodyModel`, which names every
+their muscle states (:class:`~reflexlite.model.body_model.BodyModel`, which names every
 component: ``q_R, dq_R, q_L, dq_L, phi_RQ, w_RQ, ...``).
 
 Equations
@@ -43,9 +43,9 @@ the leg run without inner loops over joints; every law is written once, in
 :mod:`reflexlite.bodies` and :mod:`reflexlite.muscles`, and only assembled
 here. :func:`limb_rhs` wraps a step as the ``f(t, y)`` of
 :func:`scipy.integrate.odeint` and :func:`scipy.integrate.solve_ivp`;
-:class:`~reflexlite.model.BodyModel` binds a body's muscle laws to their
-activations and calls these (:meth:`~reflexlite.model.BodyModel.rhs`,
-:meth:`~reflexlite.model.BodyModel.limb_rhs`).
+:class:`~reflexlite.model.body_model.BodyModel` binds a body's muscle laws to their
+activations and calls these (:meth:`~reflexlite.model.body_model.BodyModel.rhs`,
+:meth:`~reflexlite.model.body_model.BodyModel.limb_rhs`).
 """
 
 from __future__ import annotations
@@ -127,7 +127,7 @@ def limb_step(limb, gravity, kernels, index=None):
     muscles' own states where the kernels were bound), writes their
     derivatives at the same places of ``dy`` and returns nothing: several
     limbs' steps then fill one state vector of a whole body without copying
-    (:meth:`reflexlite.model.BodyModel.rhs`).
+    (:meth:`reflexlite.model.body_model.BodyModel.rhs`).
 
     Parameters
     ----------

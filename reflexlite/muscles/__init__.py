@@ -5,8 +5,8 @@
   shock cord (eqs. 2-5, Table 4.1);
 - :mod:`~reflexlite.muscles.physiological` -- a Hill-type muscle-tendon unit with activation
   dynamics (not in the thesis), its curves in :mod:`~reflexlite.muscles.physiological_law`;
-- :mod:`~reflexlite.muscles.law` -- :class:`MuscleLaw`, what every model binds to a path (the
-  extension point for a new muscle model).
+- :mod:`~reflexlite.muscles.law` -- ``MuscleLaw``, what every model binds to a path
+  (the extension point for a new muscle model).
 """
 
 from .eccerobot import EccerobotMuscle, EccerobotParams

@@ -5,7 +5,7 @@ A muscle model is a parameter record registered in
 returns a :class:`MuscleLaw`: the law of one muscle on one path (the record
 decides the rest length from the path's length at the limb's hanging
 posture, :meth:`~reflexlite.bodies.limb.Limb.hanging_lengths`). The model
-(:class:`~reflexlite.model.BodyModel`) and the body's ODE
+(:class:`~reflexlite.model.body_model.BodyModel`) and the body's ODE
 (:mod:`reflexlite.model.ode`) call nothing else, so a new muscle model is a
 record and a :class:`MuscleLaw` subclass; the state layout, the sensors and
 the integrators follow from its ``state_names``.
@@ -51,8 +51,8 @@ class MuscleLaw:
     def held_state(self, activation):
         """The law's own states when held still under a constant activation (default: at rest).
 
-        Used by :meth:`~reflexlite.model.BodyModel.static_torque` and
-        :meth:`~reflexlite.model.BodyModel.equilibrium`; a law whose
+        Used by :meth:`~reflexlite.model.body_model.BodyModel.static_torque` and
+        :meth:`~reflexlite.model.body_model.BodyModel.equilibrium`; a law whose
         activation is a state returns it.
 
         Parameters

@@ -6,7 +6,7 @@ MuJoCo's ``muscle``), with first-order activation dynamics: the pure
 functions of :mod:`reflexlite.muscles.physiological_law` state the law
 (geometry, force, activation dynamics);
 :class:`PhysiologicalMuscle` binds it to one path of a
-:class:`~reflexlite.model.BodyModel` (``muscle="physiological"``), with the
+:class:`~reflexlite.model.body_model.BodyModel` (``muscle="physiological"``), with the
 activation ``a`` a state of the ODE (``act_RQ``, ...).
 
 Command to excitation. The protocol's commands are in the thesis's

@@ -1,13 +1,13 @@
 """The protocol: what the body is driven with, when.
 
-- :mod:`~reflexlite.protocol.params` -- :class:`ProtocolParams`, the learning
+- :mod:`~reflexlite.protocol.params` -- ``ProtocolParams``, the learning
   stage's parameters (an immutable, validated record);
 - :mod:`~reflexlite.protocol.learning_stage` -- the learning stage (thesis
   section 4.4): noise collection, settling, single muscle twitches and
-  Experiment 2's perturbations, as a :class:`ProtocolPlan`
-  (:func:`learning_schedule`; every muscle once a cycle: :func:`cycled_schedule`);
+  Experiment 2's perturbations, as a ``ProtocolPlan`` (``learning_schedule``;
+  every muscle once a cycle: ``cycled_schedule``);
 - :mod:`~reflexlite.protocol.stimulus` -- the reflex test's stimulus
-  (:func:`reflex_stimulus`).
+  (``reflex_stimulus``).
 """
 
 from .learning_stage import (

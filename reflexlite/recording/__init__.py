@@ -1,8 +1,8 @@
 """Recordings: sampled motor commands and sensor values, and their NPZ and CSV files.
 
-- :mod:`~reflexlite.recording.record` -- :class:`Recording`, the validated record, and
-  :func:`load_recording`;
-- :mod:`~reflexlite.recording.files` -- the file formats (``npz``, ``csv``), :func:`save_recording`;
+- :mod:`~reflexlite.recording.record` -- ``Recording``, the validated record, and
+  ``load_recording``;
+- :mod:`~reflexlite.recording.files` -- the file formats (``npz``, ``csv``), ``save_recording``;
 - :mod:`~reflexlite.recording.dataframe` -- a recording as a pandas DataFrame and back.
 """
 

@@ -2,7 +2,7 @@ r"""The two file formats of a :class:`~reflexlite.recording.record.Recording`: N
 
 These formats are a public contract: users bring their own robot recordings
 in them, so the readers are strict and every error names the file, the line
-or array, and the channel concerned. :func:`load_recording` reads either
+or array, and the channel concerned. :func:`~reflexlite.recording.record.load_recording` reads either
 (the suffix decides); :meth:`Recording.save <reflexlite.recording.record.Recording.save>`
 writes either. Channel names follow the rules of :mod:`reflexlite.recording.record`.
 

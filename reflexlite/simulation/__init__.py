@@ -1,8 +1,8 @@
 """Simulating a body: schedules of activations, SciPy's integrators, the segment-wise driver.
 
-- :mod:`~reflexlite.simulation.schedule` -- :class:`Schedule`, piecewise-constant activations;
+- :mod:`~reflexlite.simulation.schedule` -- ``Schedule``, piecewise-constant activations;
 - :mod:`~reflexlite.simulation.integrators` -- SciPy's ODE solvers, a table by name;
-- :mod:`~reflexlite.simulation.simulate` -- :func:`simulate`, the driver and sampler (its loops in
+- :mod:`~reflexlite.simulation.simulate` -- ``simulate``, the driver and sampler (its loops in
   ``_driver``).
 """
 

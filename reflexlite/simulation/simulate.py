@@ -1,4 +1,4 @@
-"""Integrate a :class:`~reflexlite.model.BodyModel` under a schedule and sample it.
+"""Integrate a :class:`~reflexlite.model.body_model.BodyModel` under a schedule and sample it.
 
 :func:`simulate` is a thin driver over SciPy's ODE solvers (the table
 :data:`reflexlite.simulation.integrators.METHODS`): the activations are
@@ -209,7 +209,8 @@ def simulate(
         leg motors (one per ``model.names.leg``), called at every sample
         (see the module docstring).
     initial_state : array_like, optional
-        State at ``t = 0``; default :meth:`~reflexlite.model.BodyModel.rest_state` (relaxed, hanging).
+        State at ``t = 0``; default the model's rest state (relaxed, hanging:
+        :meth:`~reflexlite.model.body_model.BodyModel.rest_state`).
     extra : sequence of str
         Extra channel groups to record after the body's sensors:
         ``"kinematics"`` (joint angles and speeds), ``"external"`` (forces and

@@ -1,15 +1,16 @@
 """Many-seed studies: the measurements behind the book's claims, one small record per run.
 
-:func:`outcome` runs one experiment (learning stage, connectivity check,
-reflex tests) and boils it down to a JSON-ready dict: the learned and
-expected sign matrices, the noise bands, the twitch responses of Figures 6
-and 7 for both legs, and per reflex test the commands and their force parts.
-:func:`gain_scan` runs one learning stage and the reflex test at several
-gains; :func:`rule_comparison` one learning stage and every learning rule on
-it, :func:`first_reflexes` each rule's first reflex command. :func:`run_study`
-runs any of them over many configurations and seeds on a local process pool
-(the sweep's engines) and keeps every record in a cache directory (a sweep
-store), so that the book's pages (and a rebuild) share the runs.
+``outcome`` (:mod:`~reflexlite.studies.records`) runs one experiment
+(learning stage, connectivity check, reflex tests) and boils it down to a
+JSON-ready dict: the learned and expected sign matrices, the noise bands,
+the twitch responses of Figures 6 and 7 for both legs, and per reflex test
+the commands and their force parts. ``gain_scan`` runs one learning stage
+and the reflex test at several gains; ``rule_comparison`` one learning stage
+and every learning rule on it, ``first_reflexes`` each rule's first reflex
+command. ``run_study`` (:mod:`~reflexlite.studies.runner`) runs any of them
+over many configurations and seeds on a local process pool (the sweep's
+engines) and keeps every record in a cache directory (a sweep store), so that
+the book's pages (and a rebuild) share the runs.
 ``stretch_reflex``, ``no_significant_effect``,
 ``success_curve``, ``cliff`` and ``half_point`` judge the records.
 
@@ -19,7 +20,7 @@ identical whatever process computed it.
 Modules (every name above is importable from ``reflexlite.studies``):
 
 - ``records`` -- what one run measures: the study functions;
-- ``runner`` -- :func:`run_study`, cached and in parallel;
+- ``runner`` -- :func:`~reflexlite.studies.runner.run_study`, cached and in parallel;
 - ``verdicts`` -- the criteria by which the book judges the records.
 """
 

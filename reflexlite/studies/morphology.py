@@ -16,7 +16,7 @@ to be equal, which holds for any change of geometry or mass that keeps the
 limbs' joints and muscles). The change happens at the end of a wait, with
 the legs nearly at rest; the new body then settles into its own rest
 posture during ``settle_after`` s before its first twitch. Each muscle of the
-new body is bound to *its* hanging length (:class:`reflexlite.model.BodyModel`
+new body is bound to *its* hanging length (:class:`reflexlite.model.body_model.BodyModel`
 binds every law that way): a moved attachment comes with a muscle whose
 rest length fits it, as a transferred tendon is tensioned by the surgeon.
 The lengths a sensor reads jump at the change (the path is another one);

@@ -6,7 +6,7 @@ bands, the twitch responses of Figures 6 and 7, the reflex tests);
 gains; :func:`rule_comparison` fits every learning rule to one learning
 stage, :func:`first_reflexes` compares their first reflex commands.
 :func:`twitch_response` reads Figures 6 and 7 in numbers off a recording.
-Each takes a configuration and a seed: :func:`reflexlite.studies.run_study`
+Each takes a configuration and a seed: :func:`reflexlite.studies.runner.run_study`
 runs them by name.
 """
 

@@ -223,7 +223,7 @@ def first_window(learner, recording, **controller):
         Fitted.
     recording : Recording
         The stretch without reflexes (e.g. :func:`reflexlite.simulation.simulate` of
-        :func:`reflexlite.protocol.reflex_stimulus`), its sensors at the
+        :func:`reflexlite.protocol.stimulus.reflex_stimulus`), its sensors at the
         learner's sample rate.
     **controller
         :class:`~reflexlite.reflex.ReflexController` options.

@@ -64,7 +64,7 @@ def no_significant_effect(base, others, alpha=0.05):
 
 
 def success_curve(records_by_p, threshold=None):
-    """Strict and per-entry success per ``p`` from :func:`outcome` records.
+    """Strict and per-entry success per ``p`` from :func:`~reflexlite.studies.records.outcome` records.
 
     Parameters
     ----------

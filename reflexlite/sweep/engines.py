@@ -5,7 +5,7 @@ local process pool or on a Dask distributed cluster. The pool and Dask share
 one loop over :mod:`concurrent.futures` futures (Dask through
 ``Client.get_executor()``), which hands each result to a callback as soon as
 it is in, so that the caller can store it at once. Sweeps (:func:`execute`)
-and the book's studies (:func:`reflexlite.studies.run_study`) both use it.
+and the book's studies (:func:`reflexlite.studies.runner.run_study`) both use it.
 """
 
 from __future__ import annotations
