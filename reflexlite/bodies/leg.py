@@ -3,18 +3,18 @@
 The 2D leg of the thesis's follow-ups (Marques et al. 2012-2014), on both
 sides of a fixed pelvis. Muscle codes (channels ``M_RHF``, ``L_LHAM``, ...):
 
-=====  =====================================  ===================  ==========
-code   muscle                                  action               joints
-=====  =====================================  ===================  ==========
-HF     hip flexor (iliopsoas)                  hip flexion          hip
-HE     hip extensor (gluteus maximus)          hip extension        hip
-KE     knee extensor (vasti)                   knee extension       knee
-KF     knee flexor (biceps femoris short head)  knee flexion        knee
-RF     rectus femoris                          hip flexion,         hip, knee
-                                               knee extension
-HAM    hamstrings                              hip extension,       hip, knee
-                                               knee flexion
-=====  =====================================  ===================  ==========
+=====  ========================================  ===================  ==========
+code   muscle                                    action               joints
+=====  ========================================  ===================  ==========
+HF     hip flexor (iliopsoas)                    hip flexion          hip
+HE     hip extensor (gluteus maximus)            hip extension        hip
+KE     knee extensor (vasti)                     knee extension       knee
+KF     knee flexor (biceps femoris short head)   knee flexion         knee
+RF     rectus femoris                            hip flexion,         hip, knee
+                                                 knee extension
+HAM    hamstrings                                hip extension,       hip, knee
+                                                 knee flexion
+=====  ========================================  ===================  ==========
 
 External muscles (the environment: stimuli, perturbations, the reflex
 test), world anchors pulling on a segment: ``E1`` in front of the thigh and
