@@ -55,14 +55,12 @@ from dataclasses import dataclass
 import mujoco_peer
 import numpy as np
 
-from reflexlite.bodies.hip import HIP, BodyParams, path_length
+from reflexlite.bodies.hip import HIP, BodyParams, hip_limb
 from reflexlite.protocol import ProtocolParams, learning_schedule
 from reflexlite.recording.record import Recording
 
 TIMESTEP = 0.001  # s, MuJoCo's integration step
 CONVENTIONS = ("before", "after")
-HIP.motor_names = tuple("M_" + m for m in HIP.leg)
-HIP.sensor_names = tuple("F_" + m for m in HIP.leg) + tuple("L_" + m for m in HIP.leg)
 
 
 @dataclass(frozen=True)
@@ -133,7 +131,7 @@ def mjcf(hip=None, body=None):
             general.set("ctrllimited", "true")
             general.set("ctrlrange", "0 1e6")
             continue
-        hanging = float(path_length(*body.leg(name[0]).attachments(name[1:]), 0.0))
+        hanging = float(hip_limb(body.leg(name[0])).lengths([0.0])[name[1:]])
         muscle = ET.Element("muscle", {
             "name": general.get("name"), "tendon": general.get("tendon"), "force": repr(hip.f_max),
             "timeconst": f"{hip.tau_act!r} {hip.tau_deact!r}", "range": f"{lo_norm} {hi_norm}",

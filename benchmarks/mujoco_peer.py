@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from reflexlite.bodies.hip import HIP, SIDES, BodyParams, path_length
+from reflexlite.bodies.hip import HIP, SIDES, BodyParams, hip_limb
 from reflexlite.model import BodyModel
 from reflexlite.muscles import HillParams
 from reflexlite.recording.record import Recording
@@ -43,12 +43,13 @@ def mjcf(body=None, hill=None):
         y0 = 0.2 * (1 if i == 0 else -1)  # legs side by side; contacts are off
         icom = leg.hip_inertia - leg.mass * leg.com_distance**2
         sites = []
+        hanging = hip_limb(leg).lengths([0.0])  # every path's length with the leg hanging
         for m in leg.muscle_names():
             name = side + m
             (ox, oy), (u, v) = leg.attachments(m)
             worldsites.append(f'<site name="o_{name}" pos="{ox!r} {y0!r} {oy!r}" size="0.005"/>')
             sites.append(f'<site name="i_{name}" pos="{u!r} 0 {-v!r}" size="0.005"/>')
-            rest = hill.rest_fraction * float(path_length((ox, oy), (u, v), 0.0))
+            rest = hill.rest_fraction * float(hanging[m])
             tendons.append(
                 f'<spatial name="t_{name}" stiffness="{hill.k_pe!r}" springlength="{rest!r}">'
                 f'<site site="o_{name}"/><site site="i_{name}"/></spatial>'
