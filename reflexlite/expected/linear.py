@@ -31,7 +31,6 @@ from .. import _validate as check
 from ..bodies.kinematics import frames
 from ..bodies.paths import path_law
 from ..model import BodyModel
-from ..model._readouts import jacobian
 
 _FD_STEP = 1e-6  # central-difference step (m, m/s) of the muscles' stiffness and damping
 
@@ -124,12 +123,7 @@ def linearize(model, side):
     chain = limb.chain
     k = model.body.sides.index(side)
     q = model.rest_state()[model.limb_states[k][: chain.n_joints]]
-    zero = np.zeros(len(model.names.actuators))
-
-    def torque(x):  # the static torque with every muscle relaxed (a float for one joint)
-        return np.atleast_1d(model.static_torque(side, x if chain.n_joints > 1 else x[0], zero))
-
-    K = -jacobian(torque, q)
+    K = model.static_stiffness(side, q)
     h = _FD_STEP
     F = frames(list(q), chain.lengths)
     grad, stiff, damp = [], [], []

@@ -98,6 +98,16 @@ def equilibrium(model, activation, bracket):
     return y
 
 
+def static_stiffness(model, limb, q, activation):
+    """``-d(static torque)/dq`` (N m/rad) of ``limb`` at ``q``: :meth:`BodyModel.static_stiffness`."""
+    n = limb.limb.chain.n_joints
+
+    def torque(x):  # a float for one joint
+        return np.atleast_1d(static_torque(model, limb, x if n > 1 else x[0], activation))
+
+    return -jacobian(torque, np.atleast_1d(np.asarray(q, dtype=float)))
+
+
 def jacobian(torque, q, h=_FD_STEP):
     """Central-difference Jacobian of ``torque(q)``, with an absolute step (a relative one vanishes at 0)."""
     return np.column_stack([(torque(q + h * e) - torque(q - h * e)) / (2 * h) for e in np.eye(len(q))])

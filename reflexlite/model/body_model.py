@@ -17,7 +17,7 @@ from ..bodies.hip import BodyParams
 from ..bodies.paths import angle_law, path_law
 from ..muscles import MUSCLE_MODELS, HillParams
 from . import ode
-from ._readouts import channels, equilibrium, static_torque
+from ._readouts import channels, equilibrium, static_stiffness, static_torque
 
 
 class _Muscle:
@@ -386,6 +386,29 @@ class BodyModel:
         float (one joint) or ndarray, shape (n,)
         """
         return static_torque(self, self._limb(side), q, activation)
+
+    def static_stiffness(self, side, q, activation=None):
+        """Stiffness ``K = -d(static torque)/dq`` (N m/rad) of limb ``side`` held at ``q``.
+
+        Central differences of :meth:`static_torque` (gravity, the joints'
+        springs and limits, the muscles' tension at zero speed).
+
+        Parameters
+        ----------
+        side : str
+            The limb (``"R"`` or ``"L"``).
+        q : float or sequence of float
+            Joint angles in rad.
+        activation : array_like, shape (len(names.actuators),), optional
+            Defaults to all muscles relaxed.
+
+        Returns
+        -------
+        ndarray, shape (n, n)
+            One row and column per joint.
+        """
+        a = np.zeros(len(self.names.actuators)) if activation is None else activation
+        return static_stiffness(self, self._limb(side), q, a)
 
     def equilibrium(self, activation=None, *, bracket=1.5):
         """Static state under constant activations, found by root finding.
