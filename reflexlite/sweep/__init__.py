@@ -122,20 +122,16 @@ from .engines import CONNECT_TIMEOUT, Progress, available_cores, connect, execut
 from .grid import (
     DEFAULT_P,
     DEFAULT_SEEDS,
-    EXPERIMENT,
     MAX_RUNS,
     MAX_SEEDS,
-    SCHEMA,
     Grid,
     code_fingerprint,
     make_grid,
     parse_values,
     run_key,
 )
-from .parameters import ALIASES, DEFAULT_AXES, Axis, axes, experiment_config, run_params
+from .parameters import DEFAULT_AXES, Axis, axes, experiment_config
 from .results import (
-    COLUMNS,
-    OUTCOMES,
     SUMMARY_COLUMNS,
     csv_text,
     format_summary,
@@ -144,14 +140,14 @@ from .results import (
     row,
     summarize,
 )
-from .store import RunStore, check_record, locked
+from .store import RunStore, locked
 
+# the sweep's public names; the rest of each module is the sweep's own machinery
 __all__ = [
-    "ALIASES", "COLUMNS", "CONNECT_TIMEOUT", "DEFAULT_AXES", "DEFAULT_P", "DEFAULT_SEEDS", "EXPERIMENT",
-    "MAX_RUNS", "MAX_SEEDS", "OUTCOMES", "SCHEMA", "SUMMARY_COLUMNS", "Axis", "Grid", "Rows", "RunStore",
-    "SweepInterrupted", "SweepReport", "available_cores", "axes", "check_record", "code_fingerprint",
-    "execute", "experiment_config", "format_summary", "load_results", "make_grid", "parse_values",
-    "result_columns", "run_key", "run_params", "run_sweep", "summarize",
+    "CONNECT_TIMEOUT", "DEFAULT_AXES", "DEFAULT_P", "DEFAULT_SEEDS", "MAX_RUNS", "MAX_SEEDS", "Axis", "Grid",
+    "Rows", "SweepInterrupted", "SweepReport", "axes", "code_fingerprint", "experiment_config",
+    "format_summary", "load_results", "make_grid", "parse_values", "result_columns", "run_key", "run_sweep",
+    "summarize",
 ]
 
 #: Invalid run files reported one by one before the rest are counted.
