@@ -104,7 +104,7 @@ def test_missing_angles_are_a_clear_error(twitch):
     with pytest.raises(ValueError, match=r"q_R.*extra=\('kinematics',\).*L_RQ"):
         animate(no_angles)
     bare = Recording(twitch.time, twitch.motor, no_angles.sensor, twitch.motor_names, no_angles.sensor_names)
-    with pytest.warns(RuntimeWarning, match="no body parameters"), \
+    with pytest.warns(RuntimeWarning, match="describes no body"), \
             pytest.raises(ValueError, match=r"lacks the joint-angle channel\(s\) q_R, q_L"):
         animate(bare)
 

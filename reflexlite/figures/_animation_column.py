@@ -29,7 +29,7 @@ class Column:
         if layout is None:
             layout = BodyLayout.from_metadata(rec.metadata)
             if layout is None:
-                warnings.warn("the recording carries no body parameters (metadata['model']['body']); "
+                warnings.warn("the recording describes no body (metadata['model']['planar_body']); "
                               "drawing the default BodyParams()", RuntimeWarning, stacklevel=3)
                 layout, recover = BodyLayout(BodyParams()), False
         self.layout = layout
