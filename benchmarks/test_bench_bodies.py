@@ -13,19 +13,19 @@ right-hand side of both legs. ``MuJoCo leg``: the stepping loop of
 import numpy as np
 import pytest
 
-from reflexlite.bodies import PlanarBody, hip_body, leg_body
+from reflexlite.bodies import hip_body, leg_body
 from reflexlite.expected import linearize
-from reflexlite.model import BodyModel, ode
-from reflexlite.muscles import HillParams
+from reflexlite.model import BodyModel
 
 
 def limb_rhs(body, active):
-    limb = body.limb("R")
-    hanging = limb.hanging_lengths(body.gravity)
-    kernels = [HillParams().bind(hanging[m]).kernel(2.0 if m == active else 0.0, 0) for m in limb.all_names]
-    q = linearize(BodyModel(PlanarBody((("R", limb),), gravity=body.gravity)), "R").q
+    # the right limb's right-hand side with Hill muscles, muscle ``active`` at activation 2
+    model = BodyModel(body)
+    a = np.zeros(len(model.names.actuators))
+    a[model.names.actuators.index("R" + active)] = 2.0
+    q = linearize(model, "R").q
     y = np.concatenate([q + 0.01, np.full(len(q), 0.05)])
-    return ode.limb_rhs(limb, body.gravity, kernels), y
+    return model.limb_rhs(0, a), y
 
 
 @pytest.mark.benchmark(group="right-hand side (bodies)")

@@ -9,23 +9,23 @@ Everything a user needs is importable from here::
     result = rl.experiment_1(seed=0)  # learn, check, test the reflexes
     print(result.learner.table("Q"), result.correct)
 
-Modules, by role:
+Packages, by role (the README's Layout table has every module):
 
-- :mod:`reflexlite.bodies.hip` -- the planar two-leg hip and its muscle geometry;
-- :mod:`reflexlite.channels` -- its muscle, motor and sensor names and which stretches which;
-- :mod:`reflexlite.muscles` -- the Hill muscle, the ECCEROBOT actuator, a physiological muscle;
-- :mod:`reflexlite.bodies` -- any planar body: chains, muscle paths, limbs, the hip and the leg;
-- :mod:`reflexlite.model` -- body plus muscles as one ODE model;
-- :mod:`reflexlite.simulation.schedule` -- piecewise-constant activations;
-- :mod:`reflexlite.simulation.integrators` -- SciPy's ODE solvers, a table by name;
-- :mod:`reflexlite.simulation.simulate` -- the segment-wise driver and sampler;
+- :mod:`reflexlite.bodies` -- planar bodies: chains of segments on hinges with
+  muscle paths; the thesis's two-leg hip (:mod:`reflexlite.bodies.hip`) and the
+  six-muscle leg;
+- :mod:`reflexlite.channels` -- a body's muscle, motor and sensor names;
+- :mod:`reflexlite.muscles` -- the Hill muscle (eq. 1), the ECCEROBOT actuator
+  (eqs. 2-5), a physiological muscle, and what every muscle law provides;
+- :mod:`reflexlite.model` -- a body with its muscles as one ODE model (its
+  equations: :mod:`reflexlite.model.ode`);
+- :mod:`reflexlite.simulation` -- schedules, SciPy's integrators, the driver;
 - :mod:`reflexlite.recording` -- sampled signals and their NPZ/CSV files;
-- :mod:`reflexlite.protocol` -- the single-muscle-twitch protocol;
-- :mod:`reflexlite.learning.learner` -- the connectivity learner (eqs 6-9);
-- :mod:`reflexlite.expected.thesis` -- the thesis's expected signs and the check;
+- :mod:`reflexlite.protocol` -- the learning stage and the reflex test's stimulus;
+- :mod:`reflexlite.learning` -- the connectivity learner and its rules (eqs. 6-9);
+- :mod:`reflexlite.expected` -- which signs the learner should find, and the check;
 - :mod:`reflexlite.reflex` -- the reflex controller (eq. 10);
-- :mod:`reflexlite.experiments.config` -- an experiment's settings;
-- :mod:`reflexlite.experiments.run` -- Experiments 1-3 end to end;
+- :mod:`reflexlite.experiments` -- Experiments 1-3 end to end;
 - :mod:`reflexlite.sweep`, :mod:`reflexlite.studies`, ``reflexlite.figures``, ``reflexlite.cli`` --
   parameter sweeps, the book's many-seed studies, the thesis's figures and the
   command line (imported on use).

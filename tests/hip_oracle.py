@@ -284,7 +284,7 @@ class OracleHipModel:
         Parameters
         ----------
         activation : array_like, shape (8,)
-            Activations in :data:`~reflexlite.bodies.hip.ACTUATORS` order.
+            Activations in ``HIP.actuators`` order.
 
         Returns
         -------
@@ -391,7 +391,7 @@ class OracleHipModel:
         q : float
             Hip angle in rad.
         activation : array_like, shape (8,)
-            Activations in :data:`~reflexlite.bodies.hip.ACTUATORS` order.
+            Activations in ``HIP.actuators`` order.
 
         Returns
         -------

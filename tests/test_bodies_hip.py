@@ -294,3 +294,17 @@ def test_bad_body_parameters_name_the_field():
 def test_records_are_immutable():
     with pytest.raises(AttributeError):
         LEG.mass = 3.0
+
+
+def test_the_hip_by_name_by_parameters_and_from_a_recordings_metadata():
+    from reflexlite.bodies import make_body
+
+    assert make_body("hip") == make_body(BodyParams()) == hip_body()
+    body = BODIES["asymmetric"]
+    metadata = BodyModel(body).describe()  # a recording's metadata["model"], as a saved file reads back
+    assert BodyParams.from_dict(metadata["body"]) == body
+    assert BodyModel("hip").describe() == BodyModel().describe()  # the hip's parameters in both
+    with pytest.raises(ValueError, match="not the description of a BodyParams"):
+        BodyParams.from_dict({"right": {"mass": 1.0}})
+    with pytest.raises(ValueError, match="body must be one of hip, leg, got 'knee'"):
+        make_body("knee")

@@ -1,10 +1,12 @@
 """The six-muscle leg: names, proportions, moment arms, externals and what they stretch."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from reflexlite.bodies import BODIES, Limb, PlanarBody, leg_body, leg_limb
-from reflexlite.bodies.leg import EXTERNAL_MUSCLES, LEG_MUSCLES, LEG_REFLEX_STRETCHERS, LEG_STRETCHES
+from reflexlite.bodies.leg import EXTERNAL_MUSCLES, LEG_MUSCLES, LEG_STRETCHES, SHANK, THIGH
 from reflexlite.expected import linearize, predict, stretch_response
 from reflexlite.model import BodyModel
 
@@ -71,18 +73,31 @@ def test_the_stretch_map_is_what_the_body_does():
             assert stretched == set(LEG_STRETCHES[ext]), ext
     for m in LEG_MUSCLES:
         assert len(LEG.stretchers(m)) >= 1  # every muscle can be stretched from outside
-    # the reflex test pulls with the stretcher that lengthens the muscle most
-    for side in BODY.sides:
-        for m in LEG_MUSCLES:
-            most = max(LEG.stretchers(m), key=lambda e: response[side][e][m])
-            assert LEG_REFLEX_STRETCHERS[m] == most and BODY.channels().stretcher[side + m] == side + most
 
 
-def test_a_reflex_stretcher_must_stretch_its_muscle():
+
+@pytest.mark.parametrize("variant", ["default", "heavy", "low gravity"])
+def test_the_reflex_test_pulls_with_the_stretcher_that_lengthens_a_muscle_most(variant):
+    # the channel names' choice (the limb linearised at its hanging posture) is the prediction's
+    # (at the relaxed rest posture), on the leg and on variants where the choice changes
+    heavy = {"thigh": replace(THIGH, mass=2 * THIGH.mass, inertia=2 * THIGH.inertia),
+             "shank": replace(SHANK, mass=3 * SHANK.mass, inertia=3 * SHANK.inertia), "gravity": 3.0}
+    body = {"default": BODY, "heavy": leg_body(**heavy), "low gravity": leg_body(gravity=0.5)}[variant]
+    response, names = stretch_response(body), body.channels()
+    for side, limb in body.limbs:
+        for m in limb.muscle_names:
+            most = max(limb.stretchers(m), key=lambda e: response[side][e][m])
+            assert names.stretcher[side + m] == side + most, (variant, m)
+
+
+def test_a_named_reflex_stretcher_is_used_and_must_stretch_its_muscle():
     with pytest.raises(ValueError, match="reflex_stretchers\\['HF'\\]: 'E3' does not stretch 'HF'"):
         Limb(LEG.chain, LEG.muscles, LEG.externals, LEG.stretches, reflex_stretchers={"HF": "E3"})
-    same = PlanarBody.from_dict(BODY.describe())  # the choice survives a recording's metadata
-    assert same == BODY and same.channels() == BODY.channels()
+    named = Limb(LEG.chain, LEG.muscles, LEG.externals, LEG.stretches, reflex_stretchers={"HF": "E2"})
+    body = PlanarBody((("R", named),))
+    assert body.channels().stretcher["RHF"] == "RE2" != BODY.channels().stretcher["RHF"]
+    same = PlanarBody.from_dict(body.describe())  # the choice survives a recording's metadata
+    assert same == body and same.channels() == body.channels()
 
 
 def test_bad_legs_are_rejected():

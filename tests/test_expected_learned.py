@@ -1,6 +1,6 @@
 """The thesis's claim as a property: on random legs, the learned length signs are the predicted ones.
 
-Each example is one random leg of ``tests/test_prediction.py`` (segment
+Each example is one random leg of ``tests/test_expected_prediction.py`` (segment
 lengths, masses and centres of mass, joint damping and knee spring,
 attachment and via points, a random subset of at least two of the six
 muscles: any mix of one- and two-joint muscles), its hip damping drawn from
@@ -44,7 +44,7 @@ from reflexlite.studies.morphology import length_disagreements
 
 @st.composite
 def random_leg(draw):
-    """A random leg of ``tests/test_prediction.py`` (geometry, masses, a random subset of the six muscles),
+    """A random leg of ``tests/test_expected_prediction.py`` (geometry, masses, a random subset of the six muscles),
     its hip damped enough that the leg is still before the next twitch (bodies.leg's note on damping)."""
     limb = draw(prediction_random_leg()).limb("R")
     hip, knee = limb.chain.joints

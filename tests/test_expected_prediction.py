@@ -147,10 +147,15 @@ def test_the_learner_window_and_its_lag():
     assert p.signs[0, p.sensor_names.index("F_RQ")] == +1
 
 
+def test_a_body_by_name_or_parameters_is_the_body_itself():
+    assert predict("hip").signs.tolist() == predict(hip_body()).signs.tolist()
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"body": "hip"}, "body must be a PlanarBody"),
+        ({"body": "knee"}, "body must be one of hip, leg, got 'knee'"),
+        ({"body": 3}, "body must be a body name"),
         ({"muscle": "spring"}, "muscle must be one of"),
         ({"duration": 0.0}, "duration"),
         ({"lag": -1}, "lag"),

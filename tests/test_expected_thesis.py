@@ -92,3 +92,20 @@ def test_expected_signs_derived_from_a_twitch(muscle, antagonist_share):
     assert np.all(derived[want != 0] == want[want != 0])
     cross = np.array([[m[2] != s[2] for s in SENSORS] for m in MOTORS])
     assert np.all(change[cross] == 0.0)
+
+
+def test_a_fitted_learner_and_its_matrix_give_the_same_check():
+    from reflexlite import experiment_1
+
+    learner = experiment_1(0, test_reflexes=False).learner
+    table = thesis_table("hill")
+    by_learner = table.check(learner)
+    by_matrix = table.check(learner.Q_, learner.motor_names_, learner.sensor_names_)
+    assert by_learner.to_dict() == by_matrix.to_dict() and by_learner.correct
+    with pytest.raises(ValueError, match="give motor_names and sensor_names"):
+        table.check(learner.Q_)
+    with pytest.raises(ValueError, match="learned"):
+        table.check(np.full((4, 8), np.nan), MOTORS, SENSORS)
+    # the table on other channels, by name: a sensor it does not name is expected unconnected
+    part = table.on(("M_RB",), ("L_RB", "q_R"))
+    assert part.signs.tolist() == [[1, 0]] and part.motor_names == ("M_RB",)

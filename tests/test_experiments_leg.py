@@ -42,6 +42,7 @@ def test_the_leg_learns_the_table_its_mechanics_predict(leg):
     assert saved["predicted"]["comparison"]["correct"]
 
 
+@pytest.mark.slow
 def test_every_leg_muscle_is_stretched_and_fires_its_myotatic_reflex(leg):
     names = leg.config.names()
     assert set(leg.reflexes) == set(names.leg)
@@ -54,6 +55,7 @@ def test_every_leg_muscle_is_stretched_and_fires_its_myotatic_reflex(leg):
         assert _first_commands(test)[names.motor(muscle)] > 0, muscle
 
 
+@pytest.mark.slow
 def test_stretching_a_leg_muscle_inhibits_its_antagonist_as_the_table_says(leg):
     names = leg.config.names()
     for muscle, test in leg.reflexes.items():
@@ -62,6 +64,7 @@ def test_stretching_a_leg_muscle_inhibits_its_antagonist_as_the_table_says(leg):
         assert _first_commands(test)[names.motor(other)] < 0, muscle  # and used
 
 
+@pytest.mark.slow
 def test_stretching_a_two_joint_muscle_drives_every_muscle_of_its_leg_as_its_column_says(leg):
     names = leg.config.names()
     for muscle in ("RRF", "RHAM", "LRF", "LHAM"):
@@ -73,6 +76,7 @@ def test_stretching_a_two_joint_muscle_drives_every_muscle_of_its_leg_as_its_col
         assert max(abs(commands[m]) for m in other_leg) < 1e-6 * max(abs(c) for c in commands.values())
 
 
+@pytest.mark.slow
 def test_the_force_sensors_deepen_the_drop_of_every_leg_reflex(leg):
     # the reverse myotatic reflex: without the force sensors the second command falls less
     for muscle, test in leg.reflexes.items():

@@ -57,7 +57,7 @@ DATA = Path(__file__).parent / "data"
 MUJOCO = ("mujoco_hip_after_seed0.csv", "mujoco_hip_after_seed1.csv", "mujoco_hip_before_seed0.csv")
 PROTOCOL = ProtocolParams(n_smt=12)
 LAG_SECONDS = {"thesis": 0.25, "differential": 0.5}
-TABLE = {"hill": "hill", "eccerobot": "eccerobot", "mujoco": "eccerobot"}  # MuJoCo: see test_rules.py
+TABLE = {"hill": "hill", "eccerobot": "eccerobot", "mujoco": "eccerobot"}  # MuJoCo: see test_learning_rules.py
 
 CHEAP = settings(max_examples=30, deadline=None)
 SIMULATING = settings(max_examples=6, deadline=None)

@@ -292,6 +292,33 @@ def test_recovers_designed_connectivity(fitted):
     np.testing.assert_array_equal(learner.sign_matrix(), [[1, -1, 0, 0], [0, 1, -1, 0]])
 
 
+def test_the_fit_records_the_parameters_it_used(fitted):
+    rec, learner = fitted
+    assert (learner.threshold_, learner.max_lag_, learner.margin_) == (0.5, 5, 1.0)  # threshold given, the rest default
+    other = ConnectivityLearner(rule="differential", margin=2.0).fit(rec)
+    assert (other.threshold_, other.max_lag_, other.margin_) == (0.2, 10, 2.0)  # the differential rule's defaults
+    d = other.to_dict()
+    assert (d["threshold"], d["max_lag"], d["margin"]) == (other.threshold_, other.max_lag_, other.margin_)
+    other.set_params(threshold=0.3)  # a changed parameter does not rewrite what the fit used
+    assert other.threshold_ == 0.2 and other.to_dict()["threshold"] == 0.2
+
+
+def test_a_learned_matrix_as_a_labelled_data_frame(fitted):
+    pytest.importorskip("pandas")
+    _, learner = fitted
+    q = learner.to_frame()
+    assert list(q.index) == list(learner.motor_names_) and list(q.columns) == list(learner.sensor_names_)
+    assert q.index.name == "motor" and q.columns.name == "sensor"
+    np.testing.assert_array_equal(q.to_numpy(), learner.Q_)
+    q.iloc[0, 0] = 99.0  # a copy
+    assert learner.Q_[0, 0] != 99.0
+    np.testing.assert_array_equal(learner.to_frame("best_lag").to_numpy(), learner.best_lag_)
+    with pytest.raises(ValueError, match="kind"):
+        learner.to_frame("W")
+    with pytest.raises(NotFittedError):
+        ConnectivityLearner().to_frame()
+
+
 def test_one_motor_one_sensor():
     design = {(0, 0): (-1, 1)}
     learner = ConnectivityLearner(threshold=0.5).fit(synth(design, 1, 1, seed=3))
@@ -499,12 +526,12 @@ def test_no_learning_samples():
         ConnectivityLearner(threshold=0.5).fit(rec, rest_until=100.0)
 
 
-def test_no_motor_active_intwitch_phase():
+def test_no_motor_active_in_the_twitch_phase():
     with pytest.raises(ValueError, match=r"no motor is active.*rest_until = 0\.6"):
         ConnectivityLearner(threshold=0.5).fit(small(motor_on=False), rest_until=0.6)
 
 
-def test_max_lag_not_smaller_thantwitch_phase():
+def test_max_lag_not_smaller_than_the_twitch_phase():
     rec = small(n_learn=4)
     with pytest.raises(ValueError, match=r"max_lag \(5\) must be smaller .* \(4, time >= rest_until"):
         ConnectivityLearner(max_lag=5).fit(rec, rest_until=0.6)
@@ -575,7 +602,7 @@ def test_inactive_motor_warns_and_gets_zero_row():
     check_recovered(learner, design, 3, 3)
 
 
-def test_flat_sensor_intwitch_phase():
+def test_flat_sensor_in_the_twitch_phase():
     # A sensor that never changes: no division by zero, zero Q column, and a warning that says so.
     rec = small()
     sensor = np.column_stack([rec.sensor[:, 0], np.full(rec.n_samples, 3.0)])

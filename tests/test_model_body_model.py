@@ -39,3 +39,23 @@ def test_a_physiological_twitch_on_the_leg_activates_and_shortens_its_muscle():
     assert np.all(act[before] == 0.0) and act[during].max() > 0.1
     assert length[during].min() < length[before].min() - 1e-3  # shortens by more than a millimetre
     np.testing.assert_allclose(rec.channel("L_LKE"), rec.channel("L_LKE")[0], rtol=0, atol=1e-9)  # still
+
+
+def test_static_stiffness_is_the_slope_of_the_static_torque():
+    # the hip against the frozen oracle's own static torque: gravity's m g c plus the relaxed
+    # muscles' passive springs (the external muscles' 0.3 m arms make them count: 0.18 N m/rad);
+    # symmetric and positive on the two-joint leg
+    from hip_oracle import OracleHipModel
+
+    model, oracle = BodyModel(), OracleHipModel()
+    a, h = np.zeros(8), 1e-5
+    K = model.static_stiffness("R", 0.0)
+    slope = -(oracle.static_torque("R", h, a) - oracle.static_torque("R", -h, a)) / (2 * h)
+    assert K.shape == (1, 1) and K[0, 0] == pytest.approx(slope, rel=1e-6)
+    gravity = 9.81 * model.body_params.right.gravity_stiffness_per_g
+    assert gravity < K[0, 0] < 1.1 * gravity
+    legs = BodyModel("leg")
+    q = legs.rest_state()[list(legs.limb_states[0][:2])]
+    K = legs.static_stiffness("R", q)
+    np.testing.assert_allclose(K, K.T, atol=1e-6 * np.abs(K).max())
+    assert np.all(np.linalg.eigvalsh(K) > 0)

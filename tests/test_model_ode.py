@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 
 from reflexlite.bodies.paths import angle_law
-from reflexlite.model import BodyModel
-from reflexlite.model import ode as assembly
+from reflexlite.model import BodyModel, ode
 from reflexlite.muscles import EccerobotParams, HillParams
 
 
@@ -27,8 +26,8 @@ def test_unrolled_hip_step_is_the_loop_bit_for_bit(muscle):
         activation = np.where(rng.random(8) < 0.4, rng.uniform(0.0, 3.0, 8), 0.0)
         model, lm, muscles, constants = _hip_parts(muscle, activation)
         assert len(muscles) == 4
-        unrolled = assembly._step_hip4(muscles, *constants, 0, 1)
-        loop = assembly._step_hip_loop(muscles, *constants, 0, 1)
+        unrolled = ode._step_hip4(muscles, *constants, 0, 1)
+        loop = ode._step_hip_loop(muscles, *constants, 0, 1)
         for _ in range(10):
             y = (model.rest_state()[model.limb_states[0]]
                  + rng.normal(0.0, 1.0, lm.n_states) * np.r_[0.8, 0.8, np.full(lm.n_states - 2, 1e-3)]).tolist()
@@ -42,8 +41,8 @@ def test_the_loop_serves_other_muscle_counts():
     # three muscles through the loop == four unrolled, the fourth pulling with no force
     model, lm, muscles, constants = _hip_parts(HillParams(), np.array([1.0, 0, 0, 0, 0.5, 0, 0, 0]))
     silent = (muscles[3][0], lambda length, speed, y, dy: 0.0)
-    three = assembly._step_hip_loop(muscles[:3], *constants, 0, 1)
-    four = assembly._step_hip4(muscles[:3] + (silent,), *constants, 0, 1)
+    three = ode._step_hip_loop(muscles[:3], *constants, 0, 1)
+    four = ode._step_hip4(muscles[:3] + (silent,), *constants, 0, 1)
     y = [0.3, -0.7]
     got, want = [0.0, 0.0], [0.0, 0.0]
     three(y, got)

@@ -225,6 +225,33 @@ class BodyParams:  # dataclass fields: numpydoc ignore=PR02
                 raise ValueError(f"{side} must be a LegParams, got {getattr(self, side)!r}")
         object.__setattr__(self, "gravity", check.non_negative("gravity", self.gravity))
 
+    @classmethod
+    def from_dict(cls, data):
+        """The record ``dataclasses.asdict`` gave (e.g. read back from a recording's metadata).
+
+        Parameters
+        ----------
+        data : dict
+            ``{"right": {...}, "left": {...}, "gravity": g}``, points as
+            lists or tuples (as JSON turns them).
+
+        Returns
+        -------
+        BodyParams
+
+        Raises
+        ------
+        ValueError
+            If ``data`` is not such a description.
+        """
+        try:
+            legs = {side: LegParams(**{k: tuple(v) if isinstance(v, list) else v
+                                       for k, v in data[side].items()})
+                    for side in ("right", "left")}
+            return cls(right=legs["right"], left=legs["left"], gravity=data.get("gravity", 9.81))
+        except (KeyError, TypeError, AttributeError) as exc:
+            raise ValueError(f"not the description of a BodyParams: {exc}") from None
+
     def leg(self, side):
         """The :class:`LegParams` of one side.
 

@@ -101,11 +101,6 @@ LEG_STRETCHES = {
 }
 
 
-#: The external each muscle's reflex test pulls with: of its two stretchers, the one that
-#: lengthens it most over a 0.5 s pulse from rest (the shank's, 1.9 to 5.3 times the thigh's;
-#: tests/test_bodies_leg.py checks them against the prediction).
-LEG_REFLEX_STRETCHERS = {"HF": "E4", "HE": "E3", "KE": "E4", "KF": "E3", "RF": "E4", "HAM": "E3"}
-
 #: Each muscle's antagonist: the one-joint pairs at each joint, the two two-joint muscles.
 LEG_ANTAGONISTS = {"HF": "HE", "HE": "HF", "KE": "KF", "KF": "KE", "RF": "HAM", "HAM": "RF"}
 #: Readable names.
@@ -132,8 +127,7 @@ def leg_limb(thigh=THIGH, shank=SHANK, hip=HIP, knee=KNEE, paths=None, externals
     externals : mapping of str -> MusclePath, optional
         Default :data:`EXTERNAL_PATHS`.
     stretches : mapping of str -> tuple of str, optional
-        Default :data:`LEG_STRETCHES` (and then the reflex tests'
-        stretchers :data:`LEG_REFLEX_STRETCHERS`).
+        Default :data:`LEG_STRETCHES`.
 
     Returns
     -------
@@ -150,8 +144,6 @@ def leg_limb(thigh=THIGH, shank=SHANK, hip=HIP, knee=KNEE, paths=None, externals
         stretches=LEG_STRETCHES if stretches is None else stretches,
         antagonists={m: a for m, a in LEG_ANTAGONISTS.items() if m in muscles and a in muscles},
         labels={m: v for m, v in LEG_LABELS.items() if m in names},
-        reflex_stretchers=(LEG_REFLEX_STRETCHERS if stretches is None and paths is None and externals is None
-                           else {}),
     )
 
 

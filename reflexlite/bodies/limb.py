@@ -85,8 +85,8 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
     reflex_stretchers : mapping or pairs of str -> str, optional
         For a muscle several externals stretch, the one the reflex test pulls
         with (one of those ``stretches`` names for it); a muscle left out
-        gets its one stretcher, or the one that lengthens it most under a
-        steady pull (:meth:`reflexlite.bodies.planar.PlanarBody.channels`).
+        gets its one stretcher, or the one that lengthens it most
+        (:meth:`reflexlite.bodies.planar.PlanarBody.channels`).
     """
 
     chain: Chain

@@ -11,7 +11,7 @@ channels: the hip's Quadriceps of the right leg is ``"RQ"`` (channels
 ``M_RQ``, ``F_RQ``, ``L_RQ``), the leg's right hamstrings ``"RHAM"``.
 :meth:`PlanarBody.leg_actuators` and :meth:`PlanarBody.external_actuators`
 list them in the thesis's order (all limbs' muscles, then all externals),
-which is :data:`reflexlite.bodies.hip.ACTUATORS` for the thesis's hip.
+which is ``HIP.actuators`` for the thesis's hip (:data:`reflexlite.bodies.hip.HIP`).
 """
 
 from __future__ import annotations
@@ -20,13 +20,15 @@ import functools
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from scipy.linalg import expm
 
 from .. import _validate as check
 from ..channels import Channels
+from ..muscles.hill import HillParams
 from .chain import Chain
 from .limb import Limb
 from .parts import Joint, Segment
-from .paths import MusclePath
+from .paths import MusclePath, moment_arms, path_length
 
 # Every bad input raises ValueError, even a wrong type (the package's convention).
 # ruff: noqa: TRY004
@@ -160,10 +162,10 @@ class PlanarBody:  # dataclass fields: numpydoc ignore=PR02
         else the muscle whose moment arms at the hanging posture oppose its
         own most. Its *stretcher* (the external muscle the reflex test pulls
         with) is the limb's ``reflex_stretchers`` entry, else its one entry in
-        ``stretches``; where several externals stretch it and the limb names
-        none (or ``stretches`` names none at all), the one that lengthens it
-        most under a steady pull at the hanging posture, against the
-        stiffness of gravity and the joints. The thesis's hip's names are
+        ``stretches``; where several externals stretch it (every muscle of
+        the six-muscle leg has two) or ``stretches`` names none, the one that
+        lengthens it most over a 0.5 s, 1 N pull from rest, the limb
+        linearised with relaxed Hill muscles. The thesis's hip's names are
         :data:`~reflexlite.bodies.hip.HIP`.
 
         Returns
@@ -260,7 +262,7 @@ def _channels(body):
                 candidates = [dict(limb.reflex_stretchers)[m]]
             elif len(candidates) > 1:
                 if side not in stretch:
-                    stretch[side] = _static_stretches(limb, body.gravity)
+                    stretch[side] = _pulse_stretches(limb, body.gravity)
                 candidates = [max(candidates, key=lambda e: stretch[side][e][m])]
             stretcher[name] = side + candidates[0]
         external += [side + e for e in limb.external_names]
@@ -272,16 +274,37 @@ def _channels(body):
     return names
 
 
-def _static_stretches(limb, gravity, h=1e-6):
-    # {external: {muscle: dl}}: each leg muscle's lengthening (m) under a steady 1 N pull of each
-    # external at the hanging posture, against the stiffness of gravity and the joints (relaxed
-    # muscles add next to nothing): dq = K^-1 r_e, dl_m = -r_m . dq
+def _pulse_stretches(limb, gravity, duration=0.5, h=1e-6):
+    # {external: {muscle: dl}}: each leg muscle's lengthening (m) at the end of a 0.5 s, 1 N pull of
+    # each external from the hanging posture, through the limb linearised there with every muscle a
+    # relaxed Hill muscle (mass matrix; the stiffness of gravity, the joints and the muscles' passive
+    # springs; the joints' damping): the response to a constant generalised force r_e, exactly
+    # (matrix exponential). The body's own prediction, reflexlite.expected.prediction.stretch_response,
+    # linearises at the relaxed rest posture instead; tests/test_bodies_leg.py checks they agree.
     chain = limb.chain
+    n = chain.n_joints
     q = chain.hanging_posture(gravity)
-    eye = np.eye(chain.n_joints)
-    stiffness = -np.column_stack([(chain.static_torques(q + h * e, gravity)
-                                   - chain.static_torques(q - h * e, gravity)) / (2 * h) for e in eye])
-    compliance = np.linalg.pinv(stiffness)  # no stiffness at all (no gravity, no springs): no stretch
+    eye = np.eye(n)
+    hill = HillParams()
+    hanging = limb.hanging_lengths(gravity)
+    laws = [(limb.path(m), hill.bind(hanging[m])) for m in limb.all_names]
+
+    def torque(x):  # gravity, the joints, and every muscle relaxed
+        tau = chain.static_torques(x, gravity)
+        for path, law in laws:
+            tau = tau + law.force(0.0, path_length(path, chain, x), 0.0, (), 0) * moment_arms(path, chain, x)
+        return tau
+
+    stiffness = -np.column_stack([(torque(q + h * e) - torque(q - h * e)) / (2 * h) for e in eye])
+    inv_mass = np.linalg.inv(chain.mass_matrix(q))
+    damping = np.diag([j.damping for j in chain.joints])
     arms = limb.moment_arms(q)
-    return {e: {m: float(-arms[m] @ compliance @ arms[e]) for m in limb.muscle_names}
-            for e in limb.external_names}
+    out = {}
+    for e in limb.external_names:
+        aug = np.zeros((2 * n + 1, 2 * n + 1))
+        aug[:n, n:2 * n] = eye
+        aug[n:2 * n, :n], aug[n:2 * n, n:2 * n] = -inv_mass @ stiffness, -inv_mass @ damping
+        aug[n:2 * n, -1] = inv_mass @ arms[e]
+        dq = expm(aug * duration)[:n, -1]
+        out[e] = {m: float(-arms[m] @ dq) for m in limb.muscle_names}
+    return out

@@ -106,7 +106,7 @@ def _prepared_recording(args):
 def _fit_error(exc, args):
     """A fit error as a message that names the file (and, for a bad sample, its line)."""
     from ..learning.twitch_phase import SampleError
-    from ..recording.files import first_data_line
+    from ..recording.csv import first_data_line
 
     where = _where(args.recording)
     if isinstance(exc, SampleError):

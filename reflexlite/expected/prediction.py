@@ -22,12 +22,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as check
-from ..bodies.planar import PlanarBody
+from ..bodies import make_body
 from ..channels import Channels
 from ..model import BodyModel
 from ..muscles import MUSCLE_MODELS, muscle_params
 from .linear import linearize, pulse_response
-from .table import ExpectedTable, sign_disagreements
+from .table import ExpectedTable
 from .twitch import twitch_readings
 
 # Every bad input raises ValueError, even a wrong type (the package's convention).
@@ -139,6 +139,8 @@ class Prediction:
     def compare(self, learned):
         """Count disagreements of a learned Q (or its signs) with the prediction, outside "either".
 
+        The counts of :meth:`check` as a small dict (for JSON).
+
         Parameters
         ----------
         learned : array_like, shape (motors, sensors)
@@ -155,12 +157,9 @@ class Prediction:
         ValueError
             If ``learned`` is not a finite 2-D array of the prediction's shape.
         """
-        got = np.sign(check.finite_array("learned", learned, ndim=2)).astype(int)
-        if got.shape != self.signs.shape:
-            raise ValueError(f"learned has shape {got.shape}, the prediction {self.signs.shape}")
-        wrong, missing, false = sign_disagreements(got, self.signs, ~self.either)
-        return {"wrong_signs": wrong, "missing": missing, "false": false,
-                "correct": wrong + missing + false == 0}
+        c = self.check(learned, self.motor_names, self.sensor_names)
+        return {"wrong_signs": c.wrong_signs, "missing": c.missing_connections, "false": c.false_connections,
+                "correct": c.correct}
 
     def table(self, which="signs"):
         """The predicted signs (``+``, ``-``, ``0``, ``?`` for either) or short-pulse signs as text.
@@ -168,22 +167,20 @@ class Prediction:
         Parameters
         ----------
         which : {"signs", "short_pulse"}
-            ``"signs"``: the predicted signs; anything else: the short-pulse signs.
+            ``"signs"``: the predicted signs (:meth:`ExpectedTable.text
+            <reflexlite.expected.table.ExpectedTable.text>`); anything else:
+            the short-pulse signs.
 
         Returns
         -------
         str
             One line per motor, one column per sensor, with a header line.
         """
-        grid = self.signs if which == "signs" else self.short_pulse
-        sym = {1: "+", -1: "-", 0: "0"}
-        width = max(len(s) for s in self.sensor_names + self.motor_names)
-        lines = [" " * width + " " + " ".join(s.rjust(width) for s in self.sensor_names)]
-        for i, m in enumerate(self.motor_names):
-            cells = ["?" if (which == "signs" and self.either[i, j]) else sym[int(grid[i, j])]
-                     for j in range(len(self.sensor_names))]
-            lines.append(m.rjust(width) + " " + " ".join(c.rjust(width) for c in cells))
-        return "\n".join(lines)
+        if which == "signs":
+            return self.expected().text()
+        no_either = np.zeros(self.short_pulse.shape, dtype=bool)
+        return ExpectedTable(self.motor_names, self.sensor_names, self.short_pulse, no_either, self.names,
+                             "prediction").text()
 
 
 def learner_window(duration, lag=1, sample_rate=20.0):
@@ -279,7 +276,9 @@ def predict(body, muscle="hill", external=None, *, duration=0.5, lag=1, sample_r
 
     Parameters
     ----------
-    body : PlanarBody
+    body : str, BodyParams or PlanarBody
+        The body (:func:`~reflexlite.bodies.make_body`: ``"leg"``, the hip's
+        parameters, any planar body).
     muscle : str or parameter record
         Leg-muscle model: a name of :data:`reflexlite.muscles.MUSCLE_MODELS`
         or its parameter record.
@@ -305,8 +304,7 @@ def predict(body, muscle="hill", external=None, *, duration=0.5, lag=1, sample_r
     -------
     Prediction
     """
-    if not isinstance(body, PlanarBody):
-        raise ValueError(f"body must be a PlanarBody, got {type(body).__name__}")
+    body = make_body(body)
     duration = check.positive("duration", duration)
     sample_rate = check.positive("sample_rate", sample_rate)
     margin = check.in_range("margin", margin, 0.0, 1.0)
@@ -357,8 +355,8 @@ def stretch_response(body, muscle="hill", external=None, *, duration=0.5):
 
     Parameters
     ----------
-    body : PlanarBody
-        The body whose limbs are pulsed.
+    body : str, BodyParams or PlanarBody
+        The body whose limbs are pulsed (:func:`~reflexlite.bodies.make_body`).
     muscle : str or parameter record, default "hill"
         Leg-muscle model: a name of :data:`reflexlite.muscles.MUSCLE_MODELS`
         or its parameter record.
@@ -375,10 +373,9 @@ def stretch_response(body, muscle="hill", external=None, *, duration=0.5):
     Raises
     ------
     ValueError
-        If ``body`` is not a PlanarBody, or a limb has no stable rest posture.
+        If ``body`` is no body, or a limb has no stable rest posture.
     """
-    if not isinstance(body, PlanarBody):
-        raise ValueError(f"body must be a PlanarBody, got {type(body).__name__}")
+    body = make_body(body)
     external = None if external is None else _record(external, "external")
     model = BodyModel(body, _record(muscle, "muscle"), external)
     out = {}

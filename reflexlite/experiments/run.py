@@ -1,9 +1,10 @@
 """Experiments 1, 2 and 3 of the thesis, end to end.
 
-Each experiment runs the learning stage (noise collection and twitches) on a
-hip model, fits the connectivity learner, compares the learned signs with the
-thesis's expectation and runs the reflex tests: an external muscle stretches
-a leg muscle (each of the four in turn) while the learned Q drives the leg
+Each experiment runs the learning stage (noise collection and twitches) on
+its body (the thesis's hip by default), fits the connectivity learner, checks
+the learned signs against the table the configuration gives (the thesis's,
+or the body's own prediction) and runs the reflex tests: an external muscle
+stretches a leg muscle (each in turn) while the learned Q drives the leg
 motors in closed loop, once with and once without the force sensors.
 
 - :func:`experiment_1`: Hill muscles, no perturbations;
@@ -13,8 +14,7 @@ motors in closed loop, once with and once without the force sensors.
 Each has its own leg-muscle model (:data:`EXPERIMENT_MUSCLES`); the
 ``muscle`` override runs it on another (``"physiological"`` included), and
 ``rule`` picks the learning rule of :data:`reflexlite.learning.learner.RULES`.
-Their settings are an :class:`ExperimentConfig` (defined in
-``reflexlite.experiments.config``; import it from either).
+Their settings are an :class:`~reflexlite.experiments.config.ExperimentConfig`.
 
 Every random draw comes from the seed, so a seed gives identical results in
 any process.

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..bodies import PELVIS, BodyParams, LegParams, PlanarBody, hip_body
+from ..bodies import PELVIS, BodyParams, PlanarBody, make_body
 from ..bodies.paths import moment_arms, path_length, point_positions
 
 #: Colours of the muscles by code: the hip's as in Figure 4; on the leg flexors warm, extensors
@@ -87,35 +87,24 @@ def _joint_channels(side, limb):
     return tuple(f"q_{side}{j.name}" for j in limb.chain.joints)
 
 
-def _hip_params(data):
-    # a BodyParams from its asdict() form (lists for tuples, as a saved file reads back)
-    legs = {side: LegParams(**{k: tuple(v) if isinstance(v, list) else v for k, v in data[side].items()})
-            for side in ("right", "left")}
-    return BodyParams(right=legs["right"], left=legs["left"], gravity=data.get("gravity", 9.81))
-
-
 class BodyLayout:
     """The layout of a :class:`~reflexlite.bodies.planar.PlanarBody`, one panel per limb.
 
     Parameters
     ----------
-    body : PlanarBody or BodyParams
-        The body drawn (a ``BodyParams``: the thesis's hip with those mechanics).
+    body : str, BodyParams or PlanarBody
+        The body drawn, as :func:`~reflexlite.bodies.make_body` takes it (a
+        ``BodyParams``: the thesis's hip with those mechanics).
 
     Raises
     ------
     ValueError
-        If ``body`` is neither.
+        If ``body`` is none of these.
     """
 
     def __init__(self, body):
-        if isinstance(body, BodyParams):
-            body = hip_body(body)
-        if not isinstance(body, PlanarBody):
-            raise ValueError(f"body must be a PlanarBody or a BodyParams, "  # noqa: TRY004
-                             f"got {type(body).__name__}")
-        self.body = body
-        self.limbs = tuple(body.sides)
+        self.body = make_body(body)
+        self.limbs = tuple(self.body.sides)
 
     @classmethod
     def from_metadata(cls, metadata):
@@ -146,10 +135,7 @@ class BodyLayout:
         if isinstance(planar, dict):
             return cls(PlanarBody.from_dict(planar))
         if isinstance(hip, dict):
-            try:
-                return cls(_hip_params(hip))
-            except (KeyError, TypeError) as exc:
-                raise ValueError(f"metadata['model']['body'] is not a BodyParams record: {exc}") from None
+            return cls(BodyParams.from_dict(hip))
         return None
 
     def _limb(self, limb):

@@ -41,7 +41,7 @@ made by shifting the sensor columns; all at 20 Hz):
   protocol (30 twitches, seeds 0-2), the cut 0.2 separates every body at
   20-100 Hz (weakest expected 0.52, strongest unconnected 0.17 at 100 Hz);
   at 200 Hz the Hill legs' residual swing reaches 0.35, and with 12
-  twitches it passes 0.2 from 50 Hz on in some seeds (``tests/test_invariance.py``).
+  twitches it passes 0.2 from 50 Hz on in some seeds (``tests/test_learning_invariance.py``).
 """
 
 from __future__ import annotations

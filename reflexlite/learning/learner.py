@@ -150,7 +150,7 @@ class ConnectivityLearner(Params):
     -----
     The derivative is :func:`~reflexlite.learning.thesis.sensor_derivative`
     (backward differences). The rest-phase noise bounds skip sample 0, whose
-    derivative is 0 by definition rather than measured. The first learning
+    derivative is 0 by definition rather than measured. The first twitch-phase
     sample's derivative uses the last rest sample.
 
     Examples
@@ -208,7 +208,7 @@ class ConnectivityLearner(Params):
             End of the rest phase, in the recording's own time axis (absolute
             seconds, *not* measured from its first sample). Samples with
             ``time < rest_until`` are used only for the noise bounds (and the
-            online rule's starting sensor ranges); the others (the learning
+            online rule's starting sensor ranges); the others (the twitch
             phase) for everything else.
 
         Returns

@@ -260,7 +260,7 @@ def quantify(derivative, motor, A, best_lag, dt, scale):
     Parameters
     ----------
     derivative : array_like, shape (T, S)
-        Sensor derivatives (:func:`sensor_derivative`) over the learning
+        Sensor derivatives (:func:`sensor_derivative`) over the twitch
         phase.
     motor : array_like, shape (T, M)
         Raw motor commands over the same samples.

@@ -249,7 +249,7 @@ def twitch_phase(recording, rest_until, *, min_rest, uses_lag, max_lag, margin, 
     min_rest : int
         Fewest rest-phase samples accepted (the learner's ``MIN_REST_SAMPLES``).
     uses_lag : bool
-        Whether the rule searches ``max_lag`` samples (then the learning
+        Whether the rule searches ``max_lag`` samples (then the twitch
         phase must be longer).
     max_lag : int
         The rule's largest lag in samples.

@@ -1,8 +1,12 @@
 """The :class:`BodyModel`: a planar body and its muscles, with a state layout, a right-hand side and readouts.
 
-Its design (the state layout, how the right-hand side is built, the muscle
-law protocol) is the docstring of :mod:`reflexlite.model`; its sensors,
-static torques and equilibria are computed in its ``_readouts`` module.
+The model binds every muscle of every limb to its law (a
+:class:`~reflexlite.muscles.law.MuscleLaw` of the limb's muscle model, or of
+the external muscles' Hill model), lays out the state (every limb's joint
+angles and speeds, limb by limb, then every muscle's own states) and builds
+the right-hand side of :mod:`reflexlite.model.ode` for a set of
+activations; its sensors, static torques and equilibria are computed in its
+``_readouts`` module.
 """
 
 from __future__ import annotations
@@ -97,7 +101,7 @@ class BodyModel:
     """
 
     def __init__(self, body=None, muscle=None, external=None):
-        params = BodyParams() if body is None else body
+        params = BodyParams() if body is None or body == "hip" else body
         planar = make_body(params)
         muscle = HillParams() if muscle is None else muscle
         external = HillParams() if external is None else external
@@ -224,15 +228,13 @@ class BodyModel:
         y = self._resting()
         for limb in self._limbs:
             for m in limb.muscles:
-                held = getattr(m.law, "held_state", None)  # optional in the protocol (module docstring)
-                if held is not None:
-                    y[m.offset : m.offset + m.law.n_states] = held(a[m.column])
+                y[m.offset : m.offset + m.law.n_states] = m.law.held_state(a[m.column])
         return y
 
     def rhs(self, activation):
         """Right-hand side ``f(t, y)`` of the whole body for fixed activations of all muscles.
 
-        Ordinary Python over scalar locals (see the module docstring): the
+        Ordinary Python over scalar locals (:mod:`reflexlite.model.ode`): the
         muscle kernels and paths are bound once here, for these activations;
         a call then makes one path call and one kernel call per muscle.
 

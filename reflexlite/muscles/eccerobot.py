@@ -244,7 +244,7 @@ def actuator_kernel(params, free_length, activation, offset):
     The scalar form of :func:`cord_force`, :func:`efficiency` and
     :func:`spool_acceleration` on Python floats: every parameter bound once,
     no calls, the same operations in the same order, so it returns the same
-    bits (``tests/test_muscles.py`` checks that on random states). Those three
+    bits (``tests/test_muscles_eccerobot.py`` checks that on random states). Those three
     functions are the readable statement of the law and serve arrays; this
     one is what the simulator calls some 10^5 times a run.
 

@@ -12,7 +12,7 @@ the integrators follow from its ``state_names``.
 
 A muscle with first-order activation dynamics, for example, declares
 ``state_names = ("act",)`` and its kernel writes ``dy[offset] = (u - act) /
-tau`` (``tests/test_model.py`` plugs in such a muscle).
+tau`` (``tests/test_muscles_law.py`` plugs in such a muscle).
 """
 
 from __future__ import annotations

@@ -175,7 +175,7 @@ def muscle_kernel(params, command, offset):
     The scalar form of :func:`~reflexlite.muscles.physiological_law.excitation`,
     :func:`~reflexlite.muscles.physiological_law.activation_rate` and
     :func:`~reflexlite.muscles.physiological_law.muscle_force` on Python
-    floats, every parameter bound once (``tests/test_physiological.py``
+    floats, every parameter bound once (``tests/test_muscles_physiological.py``
     checks that they agree on random states).
 
     Parameters

@@ -107,8 +107,7 @@ def learning_schedule(params=None, seed=0, *, names=HIP):
         The body's channel names (``model.names``; default the hip's): the
         twitches and the noise are drawn among its leg muscles, the
         perturbations among its external muscles, and the schedule's columns
-        are its ``actuators``. The hip's draws are those of every earlier
-        version.
+        are its ``actuators``.
 
     Returns
     -------

@@ -89,9 +89,7 @@ from pathlib import Path
 
 from .._atomic import write_atomic
 from ._format import FORMAT_VERSION
-from .csv import CSV_MARKER as CSV_MARKER
 from .csv import _read_csv, _write_csv
-from .csv import first_data_line as first_data_line
 from .npz import _read_npz, _write_npz
 
 # The contract is that every bad input raises ValueError (naming the field),

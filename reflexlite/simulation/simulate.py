@@ -19,9 +19,9 @@ solver's tolerance. In closed loop the segments are common (the controller
 reads every limb at every sample), and ``"separate"`` restarts a limb only
 where its own activations change: a limb whose commands hold is integrated
 ahead (doubling its reach while they hold) and read from that run.
-``limbs="joint"`` on the thesis's hip is, operation for operation, the hip
-model it was before bodies were general (``tests/test_bodies_hip.py`` checks
-it bit for bit against ``tests/hip_oracle.py``).
+``limbs="joint"`` on the thesis's hip is, operation for operation, the
+frozen one-hinge hip model of ``tests/hip_oracle.py`` (``tests/test_bodies_hip.py``
+checks it bit for bit).
 
 Sampling convention. Sample ``k`` at ``t_k = k / sample_rate`` holds the
 motor command that is applied on ``[t_k, t_k+1)`` and the sensor values read
@@ -43,7 +43,7 @@ in turn, and cuts the segment at the first sample whose command differs
 
 The defaults (:data:`DEFAULTS`) were chosen by measurement against tight
 reference solutions; ``benchmarks/results.md`` has the numbers and
-``tests/test_fast_paths.py`` holds them to it.
+``tests/test_simulation_defaults.py`` holds them to it.
 """
 
 from __future__ import annotations
@@ -239,7 +239,7 @@ def simulate(
         right-hand-side evaluations.
     """
     if not isinstance(model, BodyModel):
-        raise ValueError(f"model must be a BodyModel (or BodyModel), got {type(model).__name__}")
+        raise ValueError(f"model must be a BodyModel, got {type(model).__name__}")
     if not isinstance(schedule, Schedule):
         raise ValueError(f"schedule must be a Schedule, got {type(schedule).__name__}")
     names = model.names

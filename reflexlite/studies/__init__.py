@@ -21,7 +21,11 @@ Modules (every name above is importable from ``reflexlite.studies``):
 
 - ``records`` -- what one run measures: the study functions;
 - ``runner`` -- :func:`~reflexlite.studies.runner.run_study`, cached and in parallel;
-- ``verdicts`` -- the criteria by which the book judges the records.
+- ``verdicts`` -- the criteria by which the book judges the records;
+- ``rules_compared`` -- every learning rule on one recording, as recorded and
+  with delayed or noisy sensors (imported from the module);
+- ``morphology`` -- a change of morphology part-way through the twitching,
+  and how fast the learner follows it (imported from the module).
 """
 
 from .records import first_reflexes, gain_scan, outcome, rule_comparison, twitch_response

@@ -31,7 +31,7 @@ CONNECT_TIMEOUT = 10
 
 
 def _run_one(params, seed):
-    """Run one learning stage and return its :class:`~reflexlite.expected.thesis.ConnectivityCheck`."""
+    """Run one learning stage and return its :class:`~reflexlite.expected.table.ConnectivityCheck`."""
     result = run_experiment(experiment_config(params), seed, name=EXPERIMENT, test_reflexes=False)
     return result.check
 
