@@ -2,10 +2,12 @@
 
 The hip was once its own model, written for one hinge per leg, with its
 straight-path geometry in closed form; it is now an instance of the general
-body model. This copy of that code and geometry, unchanged but for its names
-and imports, is what ``tests/test_bodies_hip.py`` compares the body model
-with, bit for bit; the other tests use its geometry as an independent
-reference for the hip's paths.
+body model. This copy of that code, unchanged but for its names and imports,
+is what ``tests/test_bodies_hip.py`` compares the body model with, bit for
+bit. Its path geometry is the package's closed-form hinge law
+(:func:`reflexlite.bodies.paths.hinge_law`, as it was then); the other tests
+use it, through :func:`path_length` and :func:`moment_arm`, as a reference
+for the general chain paths the body model builds.
 """
 
 import json
@@ -16,44 +18,10 @@ import numpy as np
 from scipy.optimize import brentq
 
 from reflexlite.bodies.hip import HIP, SIDES, BodyParams
+from reflexlite.bodies.paths import hinge_law as path_law
 from reflexlite.muscles import MUSCLE_MODELS, HillParams
 
 # -- the hip's straight-path geometry, in closed form ----------------------------------
-
-
-def path_law(origin, insertion):
-    """The geometry of one straight-line muscle path, as a function of the hip angle.
-
-    The one implementation of the path geometry: the right-hand side calls
-    the returned function for every muscle at every evaluation, and
-    :func:`path_length`, :func:`lengthening_speed` and :func:`moment_arm`
-    call it on arrays.
-
-    Parameters
-    ----------
-    origin : (float, float)
-        World point ``(ox, oy)`` where the muscle starts.
-    insertion : (float, float)
-        Thigh point ``(u, v)`` where it ends.
-
-    Returns
-    -------
-    callable
-        ``path(cos_q, sin_q) -> (length, dlength_dq)`` in m and m/rad, for
-        floats or arrays.
-    """
-    (ox, oy), (u, v) = origin, insertion
-    # The squared length |u f + v d - o|^2 (f = (cos q, sin q), d = (sin q, -cos q)) is
-    # a + b cos q + e sin q: half the operations of forming the vector, on the hot path
-    # (the cancellation in a costs under one digit for the hip's paths, a/length^2 < 10)
-    a, b, e = u * u + v * v + ox * ox + oy * oy, 2.0 * (oy * v - ox * u), -2.0 * (ox * v + oy * u)
-
-    def path(cos_q, sin_q):
-        length = (a + b * cos_q + e * sin_q) ** 0.5
-        return length, (e * cos_q - b * sin_q) / (length + length)
-
-    return path
-
 
 def _path(origin, insertion, q):
     q = np.asarray(q, dtype=float)

@@ -75,7 +75,6 @@ def test_the_stretch_map_is_what_the_body_does():
         assert len(LEG.stretchers(m)) >= 1  # every muscle can be stretched from outside
 
 
-
 @pytest.mark.parametrize("variant", ["default", "heavy", "low gravity"])
 def test_the_reflex_test_pulls_with_the_stretcher_that_lengthens_a_muscle_most(variant):
     # the channel names' choice (the limb linearised at its hanging posture) is the prediction's

@@ -73,7 +73,6 @@ def test_expected_tables_differ_only_in_the_antagonist_force():
 # -- property tests: bodies, muscles, amplitudes, seeds --------------------------------
 
 
-
 def _leg(mass, length, com, arm, height, depth, decay):
     # Joint damping from the swing's decay time 2 I / b: the protocol's 20 s
     # wait must let the leg settle (decay of 2-4 s: 5-10 time constants).
@@ -155,7 +154,6 @@ def test_eccerobot_signs_hold_across_bodies_muscles_and_amplitudes(
 ):
     params = EccerobotParams(K=stiffness, D=cord_damping, pretension=pretension)
     _check_property("eccerobot", params, right, left, amplitude, seed)
-
 
 
 def test_eccerobot_small_twitch_limitation():

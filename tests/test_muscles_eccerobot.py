@@ -58,7 +58,6 @@ def test_spool_accelerates_with_the_command_sign():
     assert spool_acceleration(i, w, balance * 1.01, ECC) < 0
 
 
-
 def _creep_speed(params, pull):
     # spool speed at which a steady pull is balanced by the unpowered drive train
     from scipy.optimize import brentq

@@ -245,7 +245,6 @@ def hinge_law(origin, insertion):
     return path
 
 
-
 def angle_law(path, chain):
     """The hip's path law in ``(cos q, sin q)`` for a path on a one-joint chain, or None.
 

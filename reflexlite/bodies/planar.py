@@ -20,13 +20,13 @@ import functools
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.linalg import expm
 
 from .. import _validate as check
 from ..channels import Channels
 from ..muscles.hill import HillParams
 from .chain import Chain
 from .limb import Limb
+from .linear import jacobian, pulse_response
 from .parts import Joint, Segment
 from .paths import MusclePath, moment_arms, path_length
 
@@ -274,17 +274,15 @@ def _channels(body):
     return names
 
 
-def _pulse_stretches(limb, gravity, duration=0.5, h=1e-6):
+def _pulse_stretches(limb, gravity, duration=0.5):
     # {external: {muscle: dl}}: each leg muscle's lengthening (m) at the end of a 0.5 s, 1 N pull of
     # each external from the hanging posture, through the limb linearised there with every muscle a
     # relaxed Hill muscle (mass matrix; the stiffness of gravity, the joints and the muscles' passive
-    # springs; the joints' damping): the response to a constant generalised force r_e, exactly
-    # (matrix exponential). The body's own prediction, reflexlite.expected.prediction.stretch_response,
-    # linearises at the relaxed rest posture instead; tests/test_bodies_leg.py checks they agree.
+    # springs; the joints' damping). The body's own prediction
+    # (reflexlite.expected.prediction.stretch_response) linearises at the relaxed rest posture with
+    # the body's muscles instead; tests/test_bodies_leg.py checks they agree.
     chain = limb.chain
-    n = chain.n_joints
     q = chain.hanging_posture(gravity)
-    eye = np.eye(n)
     hill = HillParams()
     hanging = limb.hanging_lengths(gravity)
     laws = [(limb.path(m), hill.bind(hanging[m])) for m in limb.all_names]
@@ -295,16 +293,11 @@ def _pulse_stretches(limb, gravity, duration=0.5, h=1e-6):
             tau = tau + law.force(0.0, path_length(path, chain, x), 0.0, (), 0) * moment_arms(path, chain, x)
         return tau
 
-    stiffness = -np.column_stack([(torque(q + h * e) - torque(q - h * e)) / (2 * h) for e in eye])
-    inv_mass = np.linalg.inv(chain.mass_matrix(q))
-    damping = np.diag([j.damping for j in chain.joints])
+    stiffness = -jacobian(torque, q)
+    mass, damping = chain.mass_matrix(q), np.diag([j.damping for j in chain.joints])
     arms = limb.moment_arms(q)
     out = {}
     for e in limb.external_names:
-        aug = np.zeros((2 * n + 1, 2 * n + 1))
-        aug[:n, n:2 * n] = eye
-        aug[n:2 * n, :n], aug[n:2 * n, n:2 * n] = -inv_mass @ stiffness, -inv_mass @ damping
-        aug[n:2 * n, -1] = inv_mass @ arms[e]
-        dq = expm(aug * duration)[:n, -1]
-        out[e] = {m: float(-arms[m] @ dq) for m in limb.muscle_names}
+        dq, _ = pulse_response(mass, stiffness, damping, arms[e], duration, [duration])
+        out[e] = {m: float(-arms[m] @ dq[0]) for m in limb.muscle_names}
     return out

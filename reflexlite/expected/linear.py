@@ -16,8 +16,9 @@ tension ``u`` in muscle ``i`` does the generalised work ``-u dl_i = u r_i .
 dq``: its generalised force is ``u r_i`` with ``r_i = -g_i`` its moment arms.
 
 :func:`pulse_response` integrates the linear system exactly for a constant
-force on ``[0, T]`` (the matrix exponential of the state matrix augmented by
-the input). For a short pulse, ``dq(T) = M^-1 r_i T^2 / 2 + O(T^3)``.
+force on ``[0, T]`` (:func:`reflexlite.bodies.linear.pulse_response`: the
+matrix exponential of the state matrix augmented by the input). For a short
+pulse, ``dq(T) = M^-1 r_i T^2 / 2 + O(T^3)``.
 """
 
 from __future__ import annotations
@@ -25,10 +26,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm
+from scipy.linalg import eigh
 
 from .. import _validate as check
 from ..bodies.kinematics import frames
+from ..bodies.linear import pulse_response as chain_pulse_response
 from ..bodies.paths import path_law
 from ..model import BodyModel
 
@@ -88,8 +90,6 @@ class Linearization:
         ndarray, shape (n,)
             The frequencies in Hz, ascending.
         """
-        from scipy.linalg import eigh
-
         return np.sqrt(eigh(0.5 * (self.K + self.K.T), self.M, eigvals_only=True)) / (2 * np.pi)
 
 
@@ -156,20 +156,8 @@ def pulse_response(lin, force, duration, times):
     -------
     dq, ddq : ndarray, shape (len(times), n)
     """
-    n = lin.M.shape[0]
     duration = check.positive("duration", duration)
     times = check.finite_array("times", times, ndim=1)
     if np.any(times < 0):
         raise ValueError("times must be non-negative")
-    Minv = np.linalg.inv(lin.M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ lin.K, -Minv @ lin.D]])
-    aug = np.zeros((2 * n + 1, 2 * n + 1))
-    aug[: 2 * n, : 2 * n] = A
-    aug[n : 2 * n, -1] = Minv @ np.asarray(force, dtype=float)
-
-    def during(t):  # state at t <= duration: the integral of e^{A s} B over [0, t]
-        return expm(aug * t)[: 2 * n, -1]
-
-    end = during(duration)
-    out = np.array([during(t) if t <= duration else expm(A * (t - duration)) @ end for t in times])
-    return out[:, :n], out[:, n:]
+    return chain_pulse_response(lin.M, lin.K, lin.D, np.asarray(force, dtype=float), duration, times)

@@ -106,9 +106,6 @@ class DifferentialRule(Rule):
 
     check_threshold = staticmethod(non_negative_threshold)
 
-    def __init__(self):
-        pass
-
     def learn(self, phase, threshold, max_lag):
         """Apply the rule to a :class:`~reflexlite.learning.TwitchPhase`.
 

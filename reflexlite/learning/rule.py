@@ -58,6 +58,10 @@ class Rule(Params):
     #: Whether the rule uses ``max_lag`` (which must then be below the twitch phase's length).
     uses_lag = True
 
+    def __init__(self):
+        # a rule without parameters (the constructor's signature lists them for get_params)
+        pass
+
     @staticmethod
     def check_threshold(threshold):
         """``threshold`` as a float in [0, 1) (the rule's cut on ``C``); a rule may cut elsewhere.

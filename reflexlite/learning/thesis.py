@@ -369,9 +369,6 @@ class ThesisRule(Rule):
     default_threshold = 0.05
     default_max_lag = 5
 
-    def __init__(self):
-        pass
-
     def learn(self, phase, threshold, max_lag):
         """Eqs. 6-9 on a :class:`~reflexlite.learning.TwitchPhase`.
 

@@ -37,6 +37,9 @@ from .thesis import binarize_motors, noise_bounds, sensor_derivative
 #: (10 kHz down to 1 Hz; the thesis records at 20 Hz).
 PLAUSIBLE_PERIOD = (1e-4, 1.0)
 
+#: Relative spread of the rate of change below which a monotonic column is a ramp (a clock).
+RAMP_SPREAD = 1e-6
+
 _INDEX_NAME = re.compile(r"^(unnamed: ?\d+|index|level_\d+)$", re.IGNORECASE)
 _SHOWN = 3  # channel names listed in one message
 
@@ -103,10 +106,6 @@ def _ramp(values, time):
         rate = steps / np.diff(time)
         spread = (rate.max() - rate.min()) / abs(float(np.median(rate)))
     return bool(spread < RAMP_SPREAD)
-
-
-#: Relative spread of the rate of change below which a monotonic column is a ramp (a clock).
-RAMP_SPREAD = 1e-6
 
 
 def _check_not_index_or_clock(recording):
@@ -234,7 +233,6 @@ class TwitchPhase:
     def motor_step(self):  # property: numpydoc ignore=RT01
         """Per-sample motor change ``M(t) - M(t - 1)``, shape (T, M)."""
         return np.diff(self.motor, axis=0, prepend=self.motor_before[None, :])
-
 
 
 def twitch_phase(recording, rest_until, *, min_rest, uses_lag, max_lag, margin, margin_given):

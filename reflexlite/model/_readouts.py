@@ -15,7 +15,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq, root
 
-_FD_STEP = 1e-6  # central-difference step (rad) of the static torques' Jacobian
+from ..bodies.linear import jacobian
 
 
 def channels(model, states, activation):
@@ -106,11 +106,6 @@ def static_stiffness(model, limb, q, activation):
         return np.atleast_1d(static_torque(model, limb, x if n > 1 else x[0], activation))
 
     return -jacobian(torque, np.atleast_1d(np.asarray(q, dtype=float)))
-
-
-def jacobian(torque, q, h=_FD_STEP):
-    """Central-difference Jacobian of ``torque(q)``, with an absolute step (a relative one vanishes at 0)."""
-    return np.column_stack([(torque(q + h * e) - torque(q - h * e)) / (2 * h) for e in np.eye(len(q))])
 
 
 def _root(torque, q):

@@ -212,12 +212,16 @@ def twitch_order(muscles, n_cycles, rng):
     Parameters
     ----------
     muscles : sequence of str
+        The muscles to twitch.
     n_cycles : int
+        How many cycles (>= 0).
     rng : numpy.random.Generator
+        The stream each cycle's permutation is drawn from.
 
     Returns
     -------
     list of str
+        ``n_cycles * len(muscles)`` names, cycle after cycle.
     """
     muscles = list(muscles)
     n_cycles = check.integer("n_cycles", n_cycles, minimum=0)
@@ -270,6 +274,7 @@ def cycled_schedule(names, n_cycles, seed=0, params=None):
     names : Channels
         The model's channel names (``model.names``).
     n_cycles : int
+        How many cycles of twitches.
     seed : int
         Seed of the noise and of the twitch order.
     params : ProtocolParams, optional
