@@ -28,6 +28,8 @@ def test_names_follow_the_thesis_side_first():
     assert "M_RRF" in p.motor_names and "L_LHAM" in p.sensor_names and "F_LKE" in p.sensor_names
     assert BODY.split("LHAM") == ("L", "HAM")
     assert BODIES["leg"]().describe()["name"] == "leg"
+    assert LEG.joint_channels("R") == (("q_Rhip", "q_Rknee"), ("dq_Rhip", "dq_Rknee"))
+    assert BODIES["hip"]().limb("L").joint_channels("L") == (("q_L",), ("dq_L",))
 
 
 @pytest.mark.parametrize("q", [(0.0, 0.0), (0.3, -0.6), (-0.2, -1.2)])

@@ -230,6 +230,25 @@ class Limb:  # dataclass fields: numpydoc ignore=PR02
             raise ValueError(f"unknown muscle {muscle!r}; known: {', '.join(self.muscle_names)}")
         return tuple(e for e, targets in self.stretches if muscle in targets)
 
+    def joint_channels(self, side):
+        """The names of the limb's joint angles and speeds as a model and its recordings give them.
+
+        Parameters
+        ----------
+        side : str
+            The limb's key in its body (``"R"``).
+
+        Returns
+        -------
+        angles, speeds : tuple of str
+            ``("q_R",), ("dq_R",)`` for a one-joint limb (the hip);
+            ``q_<side><joint>`` and ``dq_<side><joint>`` per joint otherwise
+            (``q_Rhip``, ``q_Rknee``).
+        """
+        joints = self.chain.joints
+        suffixes = ("",) if len(joints) == 1 else tuple(j.name for j in joints)
+        return tuple(f"q_{side}{j}" for j in suffixes), tuple(f"dq_{side}{j}" for j in suffixes)
+
     # -- geometry (arrays) --------------------------------------------------------------
 
     def lengths(self, q):

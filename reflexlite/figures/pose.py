@@ -80,13 +80,6 @@ class LimbPose:
         return np.vstack([self.chain, self.ground, *self.muscles.values()])
 
 
-def _joint_channels(side, limb):
-    # as reflexlite.model names them: q_R for a one-joint limb, q_Rhip, q_Rknee, ... for longer chains
-    if limb.chain.n_joints == 1:
-        return (f"q_{side}",)
-    return tuple(f"q_{side}{j.name}" for j in limb.chain.joints)
-
-
 class BodyLayout:
     """The layout of a :class:`~reflexlite.bodies.planar.PlanarBody`, one panel per limb.
 
@@ -170,7 +163,7 @@ class BodyLayout:
         -------
         tuple of str
         """
-        return _joint_channels(limb, self._limb(limb))
+        return self._limb(limb).joint_channels(limb)[0]
 
     def muscles(self, limb):
         """The limb's muscles then external muscles, side first (``RQ``, ..., ``RE2``).
@@ -256,7 +249,7 @@ class BodyLayout:
         out = {}
         for side in self.limbs:
             limb = self.body.limb(side)
-            wanted = _joint_channels(side, limb)
+            wanted = limb.joint_channels(side)[0]
             if all(c in recording.sensor_names for c in wanted):
                 continue
             need = [f"L_{side}{m}" for m in limb.muscle_names]

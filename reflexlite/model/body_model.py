@@ -46,13 +46,6 @@ class _LimbModel:
         self.n_states = len(state)
 
 
-def _joint_names(side, limb):
-    joints = limb.chain.joints
-    if len(joints) == 1:
-        return [f"q_{side}"], [f"dq_{side}"]
-    return [f"q_{side}{j.name}" for j in joints], [f"dq_{side}{j.name}" for j in joints]
-
-
 class BodyModel:
     """A planar body with its leg muscles and external muscles: state, right-hand side, sensors.
 
@@ -119,7 +112,7 @@ class BodyModel:
         set_(self, "names", names)
         kinematic = []
         for side, limb in planar.limbs:
-            qs, dqs = _joint_names(side, limb)
+            qs, dqs = limb.joint_channels(side)
             kinematic += qs + dqs
         state_names, limbs, offset = list(kinematic), [], len(kinematic)
         start = 0
