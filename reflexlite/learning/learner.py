@@ -38,7 +38,7 @@ from .rule import Rule
 from .thesis import ThesisRule
 from .twitch_phase import twitch_phase
 
-# Every bad input raises ValueError, even a wrong type (see recording.py).
+# Every bad input raises ValueError, even a wrong type (the package's convention).
 # ruff: noqa: TRY004
 
 __all__ = ["MIN_REST_SAMPLES", "RULES", "ConnectivityLearner", "NotFittedError", "seeded_rule"]

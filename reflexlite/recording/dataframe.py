@@ -15,7 +15,7 @@ import numpy as np
 
 from ._checks import MOTOR_PREFIX, TIME_COLUMN
 
-# Every bad input raises ValueError, even a wrong type (see recording.py).
+# Every bad input raises ValueError, even a wrong type (the package's convention).
 # ruff: noqa: TRY004
 
 __all__ = ["dataframe_fields", "to_dataframe"]

@@ -20,7 +20,7 @@ robot whose sensors are noisy.
 
 from __future__ import annotations
 
-# Every bad input raises ValueError, even a wrong type (see recording.py).
+# Every bad input raises ValueError, even a wrong type (the package's convention).
 # ruff: noqa: TRY004
 import warnings
 
