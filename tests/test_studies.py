@@ -4,7 +4,7 @@ import pytest
 
 from reflexlite.experiments import ExperimentConfig, ReflexParams, experiment_1
 from reflexlite.protocol import ProtocolParams
-from reflexlite.studies import gain_scan, outcome, run_study, twitch_response
+from reflexlite.studies import first_reflexes, gain_scan, outcome, run_study, twitch_response
 
 FAST = ExperimentConfig(protocol=ProtocolParams(n_smt=8, smt_wait=10.0, noise_step=0.5), reflex=ReflexParams(muscles=("RQ",)))
 
@@ -36,6 +36,20 @@ def test_a_threshold_refit_is_checked_against_the_experiments_own_table():
     assert refit["expected"] == record["expected"] and refit["either"] == record["either"]
     # the learner's own threshold (0.05): the refit is the same fit, the same check
     assert {k: refit[k] for k in ("correct", "score", "learned")} == {k: record[k] for k in ("correct", "score", "learned")}
+
+
+@pytest.mark.filterwarnings("ignore:motor\\(s\\) never active")
+def test_the_reflex_records_stretch_the_body_of_the_configuration():
+    # the passive stretch and the open-loop first window used the hip's names whatever the body
+    # (the leg's RHF raised: muscle must be one of RQ, RB, LQ, LB)
+    config = ExperimentConfig(body="leg", protocol=ProtocolParams(n_smt=12), reflex=ReflexParams(muscles=("RHF",)))
+    reflex = outcome(config, 0)["reflex"]["RHF"]
+    assert reflex["passive_stretch_cm"] > 0.1
+    first = first_reflexes(config, 0, muscles=("RHF",))["rules"]["thesis"]["RHF"]
+    # myotatic reflex and reciprocal inhibition in the first window
+    assert first["command"] > 0 > first["antagonist"]
+    # the first window off the open-loop stretch is the closed loop's (nothing commanded before it)
+    assert first["command"] == pytest.approx(reflex["activations"][0], rel=1e-6)
 
 
 def test_twitch_response_matches_figures_6_and_7():

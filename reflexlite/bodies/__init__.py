@@ -10,6 +10,8 @@
   hanging posture);
 - :mod:`~reflexlite.bodies.scalar` -- the chain's laws on floats, for the
   right-hand side;
+- :mod:`~reflexlite.bodies.linear` -- a chain linearised about a posture: its
+  stiffness by central differences and its exact response to a force pulse;
 - :mod:`~reflexlite.bodies.paths` -- muscle paths through via points, their
   lengths and moment arms;
 - :mod:`~reflexlite.bodies.limb` -- a chain with its muscles and external
@@ -69,6 +71,7 @@ def make_body(body):
         raise ValueError(f"body must be one of {', '.join(BODIES)}, got {body!r}")
     raise ValueError(f"body must be a body name ({', '.join(BODIES)}), a BodyParams or a PlanarBody, "
                      f"got {type(body).__name__}")
+
 
 __all__ = [
     "BODIES",

@@ -70,7 +70,7 @@ def twitch_response(recording, twitches, muscle, *, force_window=4.0, length_win
 def _reflex_record(test, model, config):
     muscle, names = test.stretched, model.names
     rec = test.recording
-    passive = simulate(model, reflex_stimulus(muscle, amplitude=config.reflex.amplitude),
+    passive = simulate(model, reflex_stimulus(muscle, amplitude=config.reflex.amplitude, names=names),
                        sample_rate=config.sample_rate, method=config.method)
     length = names.length(muscle)
     out = test.to_dict()
@@ -203,7 +203,7 @@ def rule_comparison(config, seed, *, delays=(), noise=()):
                                         seed=seed, delays=delays, noise=noise)}
 
 
-def first_reflexes(config, seed, *, muscles=HIP.leg, matched=()):
+def first_reflexes(config, seed, *, muscles=None, matched=()):
     """One learning stage, every rule fitted to it, and each rule's first reflex command per stretched muscle.
 
     The first window is gain-free in sign (:func:`reflexlite.studies.rules_compared.first_window`),
@@ -218,8 +218,9 @@ def first_reflexes(config, seed, *, muscles=HIP.leg, matched=()):
         The experiment's configuration.
     seed : int
         Seed of the learning stage.
-    muscles : sequence of str
-        The leg muscles to stretch, one reflex test each.
+    muscles : sequence of str, optional
+        The leg muscles to stretch, one reflex test each; default every leg
+        muscle of the body.
     matched : sequence of str
         The muscles whose whole reflex test is run at the matched gain.
 
@@ -237,7 +238,8 @@ def first_reflexes(config, seed, *, muscles=HIP.leg, matched=()):
     from .rules_compared import first_window, fit_rule
 
     model, plan, recording = learning_stage(config, seed)
-    stretches = {m: simulate(model, reflex_stimulus(m, amplitude=config.reflex.amplitude),
+    muscles = model.names.leg if muscles is None else muscles
+    stretches = {m: simulate(model, reflex_stimulus(m, amplitude=config.reflex.amplitude, names=model.names),
                              sample_rate=config.sample_rate, method=config.method) for m in muscles}
     out = {}
     for rule in RULES:

@@ -235,7 +235,8 @@ def first_window(learner, recording, **controller):
     """
     from ..reflex import ReflexController
 
-    ctrl = ReflexController(learner, sensor_names=recording.sensor_names, **controller)
+    ctrl = ReflexController(learner, sensor_names=recording.sensor_names, motor_names=recording.motor_names,
+                            **controller)
     for t, row in zip(recording.time, recording.sensor):
         ctrl(t, row)
         if ctrl.windows_:
